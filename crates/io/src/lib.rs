@@ -1,0 +1,12 @@
+//! # strata-io
+//!
+//! The only crate that touches the file system: contour readers (`strata-contours/1` JSON,
+//! DICOM RTSTRUCT) producing a [`ContourStack`], and mesh writers (glb, OBJ, STL, PLY) taking
+//! [`NamedMesh`]es. Writers write to a temporary sibling and rename, so a failure never leaves a
+//! half-written file.
+//!
+//! **Owns:** formats, paths, atomic writes. **Must not know:** any geometry stage.
+//!
+//! [`ContourStack`]: strata_core::ContourStack
+//! [`NamedMesh`]: strata_core::NamedMesh
+#![cfg_attr(not(test), warn(clippy::unwrap_used))]

@@ -1,0 +1,3 @@
+//! Strata's one integration-test binary. Each module is a suite.
+
+mod crate_graph;
