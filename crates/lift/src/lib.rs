@@ -2,8 +2,526 @@
 //!
 //! Steps 4–5 of the pipeline: give every triangulation vertex its height, duplicate junctions,
 //! build walls and caps, and weld the layers of one object into a single closed mesh by source
-//! identity (slice, contour point, Steiner point), never by distance.
+//! identity, never by distance.
 //!
-//! **Owns:** heights, welding, orientation of the output. **Must not know:** how overlays or
-//! triangulations are computed (it receives `strata-core` types), files, threads.
+//! **Owns:** heights ([`GreenHeight`]), junction copies, wall strips, flat caps, welding
+//! ([`MeshAssembler`]) and the orientation of the output (triangles face out of the solid).
+//! **Must not know:** how overlays or triangulations are computed (it receives `strata-core`
+//! types), files, threads.
+//!
+//! ## How a layer becomes surface
+//! A layer lies between a lower slice at `z_lower` and an upper slice at `z_upper`.
+//! - *Falling* regions (inside the lower slice only) carry a roof whose Blue vertices sit at
+//!   `z_lower`, Red ones at `z_upper`, Green ones in between; the solid lies below the roof, so
+//!   roof triangles keep the 2D counter-clockwise order (normals point up).
+//! - *Rising* regions (inside the upper slice only) carry a roof with the solid above it, so their
+//!   triangles are reversed.
+//! - A junction vertex (a Blue and a Red boundary edge meet there) is lifted twice: a bottom copy
+//!   on the lower contour and a top copy on the upper contour. Around it, each wedge of triangles
+//!   from a Blue boundary edge to a Red one uses the bottom copy on its Blue side and the top copy
+//!   on its Red side; where it switches (at an internal edge to a green vertex X, which STCC
+//!   guarantees) one vertical triangle (bottom, top, X) closes the gap.
+//! - Walls (contour pieces both slices share with the solid on the same side) become vertical
+//!   strips: a zipper between the lower and the upper contour points along each run.
+//!
+//! ## Identity
+//! A vertex on a slice's contour is keyed by ([`ContourKey`]) the slice index and its exact
+//! position. Positions are exact grid points and within a slice a position names exactly one
+//! contour point, so this *is* source identity: two layers that share a slice produce the same
+//! keys for the same contour points and are welded there. Steiner points are never shared
+//! between layers and get fresh vertices.
 #![cfg_attr(not(test), warn(clippy::unwrap_used))]
+
+mod assemble;
+mod fan;
+mod heights;
+mod walls;
+
+use std::f64::consts::PI;
+
+use glam::{DVec2, DVec3};
+use strata_core::{
+    ContourPoint, LayerOverlay, RegionTriangulation, RegionVertex, VertexClass, VertexColour,
+};
+use thiserror::Error;
+
+pub use assemble::MeshAssembler;
+pub use heights::GreenHeight;
+
+/// Options of the lift stage.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct LiftOptions {
+    /// How green Steiner points get their height.
+    pub green_height: GreenHeight,
+}
+
+/// What went wrong while lifting. Every variant means an earlier stage broke its contract; the
+/// message says which layer and region so that the input can be reproduced.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum LiftError {
+    /// A boundary vertex lacks its place on the contour its colour says it lies on.
+    #[error("{region}: vertex {vertex} is {colour:?} but has no place on that slice's contour")]
+    MissingContourPlace {
+        /// Which region.
+        region: RegionId,
+        /// Vertex index in the region triangulation.
+        vertex: usize,
+        /// Its colour.
+        colour: VertexColour,
+    },
+    /// A vertex lies on a slice that does not exist in this layer (a tent's empty side).
+    #[error("{region}: vertex {vertex} lies on the {side} slice, which is empty in this layer")]
+    VertexOnEmptySlice {
+        /// Which region.
+        region: RegionId,
+        /// Vertex index in the region triangulation.
+        vertex: usize,
+        /// `"lower"` or `"upper"`.
+        side: &'static str,
+    },
+    /// A junction's wedge from a Blue to a Red boundary edge holds a single triangle, so there is
+    /// no internal edge to a green vertex where the bottom and top copies could meet.
+    #[error(
+        "{region}: junction vertex {vertex} has a blue-to-red wedge of one triangle; STCC must put a green vertex there"
+    )]
+    JunctionWithoutGreenEdge {
+        /// Which region.
+        region: RegionId,
+        /// Vertex index in the region triangulation.
+        vertex: usize,
+    },
+    /// A junction's wedge switches from bottom to top copy across an edge whose other end is
+    /// not green.
+    #[error(
+        "{region}: junction vertex {vertex} switches copies across an edge to a non-green vertex"
+    )]
+    JunctionSwitchNotGreen {
+        /// Which region.
+        region: RegionId,
+        /// Vertex index in the region triangulation.
+        vertex: usize,
+    },
+    /// The triangles around a junction do not form wedges bounded by boundary edges.
+    #[error("{region}: the triangles around junction vertex {vertex} do not form proper wedges")]
+    BrokenFan {
+        /// Which region.
+        region: RegionId,
+        /// Vertex index in the region triangulation.
+        vertex: usize,
+    },
+    /// A wall run ends at a point that is not on both refined contours.
+    #[error("layer wall at ({x}, {y}): a wall run must start and end at a point of both contours")]
+    WallEndNotShared {
+        /// Position of the offending point.
+        x: f64,
+        /// Position of the offending point.
+        y: f64,
+    },
+    /// Wall pieces do not chain into runs (two pieces start at the same point).
+    #[error("layer wall at ({x}, {y}): wall pieces branch; they must chain into simple runs")]
+    WallBranches {
+        /// Position of the offending point.
+        x: f64,
+        /// Position of the offending point.
+        y: f64,
+    },
+    /// A wall touches a slice that does not exist in this layer.
+    #[error("a wall lies in a layer with an empty slice")]
+    WallOnEmptySlice,
+}
+
+/// Names a region in error messages.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RegionId {
+    /// True for a rising region, false for falling.
+    pub rising: bool,
+    /// Index in the layer's falling or rising list.
+    pub index: usize,
+}
+
+impl std::fmt::Display for RegionId {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let kind = if self.rising { "rising" } else { "falling" };
+        write!(f, "{kind} region {}", self.index)
+    }
+}
+
+/// The identity of a point on a slice's contour: the slice and the exact position.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct ContourKey {
+    /// Slice index within the object.
+    pub slice: u32,
+    /// Bits of the x coordinate (with −0 folded into +0).
+    pub x_bits: u64,
+    /// Bits of the y coordinate (with −0 folded into +0).
+    pub y_bits: u64,
+}
+
+impl ContourKey {
+    /// The key of the point at `position` on slice `slice`.
+    pub fn new(slice: u32, position: DVec2) -> Self {
+        // Adding +0.0 folds −0.0 into +0.0 so that both spellings of zero weld.
+        ContourKey {
+            slice,
+            x_bits: (position.x + 0.0).to_bits(),
+            y_bits: (position.y + 0.0).to_bits(),
+        }
+    }
+}
+
+/// One vertex of a lifted patch.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PatchVertex {
+    /// Set for vertices on a slice contour (welded across patches); `None` for Steiner points.
+    pub key: Option<ContourKey>,
+    /// Position in space.
+    pub position: DVec3,
+    /// Class for colouring and locking.
+    pub class: VertexClass,
+}
+
+/// Quality figures of one lifted layer.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PatchQuality {
+    /// Roof triangles (lifted region triangles).
+    pub roof_triangles: usize,
+    /// Vertical triangles joining junction copies.
+    pub junction_triangles: usize,
+    /// Wall triangles.
+    pub wall_triangles: usize,
+    /// Edges between two roof triangles of the same region (what Theorem 3 bounds).
+    pub roof_internal_edges: usize,
+    /// Smallest dihedral angle over those edges, radians (π when there are none).
+    pub roof_internal_min_dihedral: f64,
+    /// Sum of those dihedral angles (for means over several layers).
+    pub roof_internal_dihedral_sum: f64,
+    /// Volume between the roofs and the slice planes: ∫ over falling regions of the roof height
+    /// above `z_lower`, plus ∫ over rising regions of the depth below `z_upper`.
+    pub roof_volume: f64,
+}
+
+impl Default for PatchQuality {
+    fn default() -> Self {
+        PatchQuality {
+            roof_triangles: 0,
+            junction_triangles: 0,
+            wall_triangles: 0,
+            roof_internal_edges: 0,
+            roof_internal_min_dihedral: PI,
+            roof_internal_dihedral_sum: 0.0,
+            roof_volume: 0.0,
+        }
+    }
+}
+
+impl PatchQuality {
+    /// Mean roof-internal dihedral angle, radians (`None` when there are no such edges).
+    pub fn roof_internal_mean_dihedral(&self) -> Option<f64> {
+        (self.roof_internal_edges > 0)
+            .then(|| self.roof_internal_dihedral_sum / self.roof_internal_edges as f64)
+    }
+}
+
+/// The lifted surface of one layer (or one cap), with local indices.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct LayerPatch {
+    /// Vertices.
+    pub vertices: Vec<PatchVertex>,
+    /// Triangles (indices into `vertices`), facing out of the solid.
+    pub triangles: Vec<[u32; 3]>,
+    /// Quality figures.
+    pub quality: PatchQuality,
+}
+
+/// Where a layer lies.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LayerSpec {
+    /// Height of the lower slice.
+    pub z_lower: f64,
+    /// Height of the upper slice.
+    pub z_upper: f64,
+    /// Index of the lower slice in the object, `None` when it is an empty virtual slice (the
+    /// lower side of a bottom tent).
+    pub lower_slice: Option<u32>,
+    /// Index of the upper slice, `None` when it is an empty virtual slice (a top tent).
+    pub upper_slice: Option<u32>,
+}
+
+/// Which copy of a boundary vertex a triangle corner uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Copy {
+    Bottom,
+    Top,
+}
+
+/// Builds the vertices of a patch, deduplicating contour points by key.
+#[derive(Default)]
+struct PatchBuilder {
+    patch: LayerPatch,
+    by_key: std::collections::HashMap<ContourKey, u32>,
+}
+
+impl PatchBuilder {
+    fn contour_vertex(&mut self, slice: u32, z: f64, place: ContourPoint, position: DVec2) -> u32 {
+        let key = ContourKey::new(slice, position);
+        let class = match place {
+            ContourPoint::Vertex { .. } => VertexClass::Contour,
+            ContourPoint::OnSegment(_) => VertexClass::Split,
+        };
+        let vertices = &mut self.patch.vertices;
+        *self.by_key.entry(key).or_insert_with(|| {
+            vertices.push(PatchVertex {
+                key: Some(key),
+                position: position.extend(z),
+                class,
+            });
+            (vertices.len() - 1) as u32
+        })
+    }
+
+    fn steiner_vertex(&mut self, position: DVec3) -> u32 {
+        self.patch.vertices.push(PatchVertex {
+            key: None,
+            position,
+            class: VertexClass::Steiner,
+        });
+        (self.patch.vertices.len() - 1) as u32
+    }
+}
+
+/// Lifts one layer: the roofs of its falling and rising regions, the vertical triangles at
+/// junctions, and its walls.
+///
+/// `falling[i]` and `rising[i]` are the STCC triangulations of `overlay.falling[i]` and
+/// `overlay.rising[i]`.
+pub fn lift_layer(
+    spec: &LayerSpec,
+    overlay: &LayerOverlay,
+    falling: &[RegionTriangulation],
+    rising: &[RegionTriangulation],
+    options: &LiftOptions,
+) -> Result<LayerPatch, LiftError> {
+    let mut builder = PatchBuilder::default();
+    for (rising_flag, list) in [(false, falling), (true, rising)] {
+        for (index, region) in list.iter().enumerate() {
+            let id = RegionId {
+                rising: rising_flag,
+                index,
+            };
+            lift_region(&mut builder, spec, region, id, options)?;
+        }
+    }
+    walls::lift_walls(&mut builder, spec, overlay)?;
+    Ok(builder.patch)
+}
+
+/// Lifts a flat cap: the plain triangulations of one slice's region, at the slice's height,
+/// facing down (`facing_up == false`, the bottom of the solid) or up (the top).
+///
+/// Every vertex must have a place on the slice's contour (either `lower` or `upper` set).
+pub fn lift_flat_cap(
+    slice: u32,
+    z: f64,
+    regions: &[RegionTriangulation],
+    facing_up: bool,
+) -> Result<LayerPatch, LiftError> {
+    let mut builder = PatchBuilder::default();
+    for (index, region) in regions.iter().enumerate() {
+        let id = RegionId {
+            rising: facing_up,
+            index,
+        };
+        let mut local = Vec::with_capacity(region.vertices.len());
+        for (i, v) in region.vertices.iter().enumerate() {
+            let place = v.lower.or(v.upper).ok_or(LiftError::MissingContourPlace {
+                region: id,
+                vertex: i,
+                colour: v.colour,
+            })?;
+            local.push(builder.contour_vertex(slice, z, place, v.position));
+        }
+        for t in &region.triangles {
+            let [a, b, c] = t.vertices.map(|v| local[v as usize]);
+            builder
+                .patch
+                .triangles
+                .push(if facing_up { [a, b, c] } else { [a, c, b] });
+        }
+    }
+    Ok(builder.patch)
+}
+
+fn lift_region(
+    builder: &mut PatchBuilder,
+    spec: &LayerSpec,
+    region: &RegionTriangulation,
+    id: RegionId,
+    options: &LiftOptions,
+) -> Result<(), LiftError> {
+    let dz = spec.z_upper - spec.z_lower;
+    let green_h = heights::green_heights(region, options.green_height);
+    // Each region vertex gets up to two mesh vertices: bottom (or the only one) and top.
+    let mut bottom = vec![u32::MAX; region.vertices.len()];
+    let mut top = vec![u32::MAX; region.vertices.len()];
+    for (i, v) in region.vertices.iter().enumerate() {
+        match v.colour {
+            VertexColour::Green => {
+                let z = spec.z_lower + green_h[i] * dz;
+                bottom[i] = builder.steiner_vertex(v.position.extend(z));
+            }
+            VertexColour::Blue => bottom[i] = lower_copy(builder, spec, v, i, id)?,
+            VertexColour::Red => top[i] = upper_copy(builder, spec, v, i, id)?,
+            VertexColour::Junction => {
+                bottom[i] = lower_copy(builder, spec, v, i, id)?;
+                top[i] = upper_copy(builder, spec, v, i, id)?;
+            }
+        }
+    }
+    let copies = fan::junction_copies(region, id)?;
+    let first_triangle = builder.patch.triangles.len();
+    let mut lifted: Vec<[u32; 3]> = Vec::with_capacity(region.triangles.len());
+    for (t, tri) in region.triangles.iter().enumerate() {
+        let mut out = [0u32; 3];
+        for (corner, &v) in tri.vertices.iter().enumerate() {
+            let v = v as usize;
+            out[corner] = match region.vertices[v].colour {
+                VertexColour::Green | VertexColour::Blue => bottom[v],
+                VertexColour::Red => top[v],
+                VertexColour::Junction => match copies.corner(t, corner) {
+                    Copy::Bottom => bottom[v],
+                    Copy::Top => top[v],
+                },
+            };
+        }
+        lifted.push(out);
+    }
+    for &[a, b, c] in &lifted {
+        builder
+            .patch
+            .triangles
+            .push(if id.rising { [a, c, b] } else { [a, b, c] });
+    }
+    builder.patch.quality.roof_triangles += lifted.len();
+    // Vertical triangles where a junction's wedge switches from one copy to the other. The
+    // switch edge runs v → X in the 2D triangle after the switch (CCW), so the vertical triangle
+    // (v_before, X, v_after) traverses both new edges opposite to the roof triangles.
+    for switch in &copies.switches {
+        let v = switch.vertex as usize;
+        let x = region.vertices[switch.green as usize].colour;
+        if x != VertexColour::Green {
+            return Err(LiftError::JunctionSwitchNotGreen {
+                region: id,
+                vertex: v,
+            });
+        }
+        let copy = |c: Copy| if c == Copy::Bottom { bottom[v] } else { top[v] };
+        let (before, after) = (copy(switch.before), copy(switch.after));
+        let xg = bottom[switch.green as usize];
+        builder.patch.triangles.push(if id.rising {
+            [xg, before, after]
+        } else {
+            [before, xg, after]
+        });
+        builder.patch.quality.junction_triangles += 1;
+    }
+    measure_roof(builder, region, &lifted, first_triangle, spec, id);
+    Ok(())
+}
+
+fn lower_copy(
+    builder: &mut PatchBuilder,
+    spec: &LayerSpec,
+    v: &RegionVertex,
+    i: usize,
+    id: RegionId,
+) -> Result<u32, LiftError> {
+    let place = v.lower.ok_or(LiftError::MissingContourPlace {
+        region: id,
+        vertex: i,
+        colour: v.colour,
+    })?;
+    let slice = spec.lower_slice.ok_or(LiftError::VertexOnEmptySlice {
+        region: id,
+        vertex: i,
+        side: "lower",
+    })?;
+    Ok(builder.contour_vertex(slice, spec.z_lower, place, v.position))
+}
+
+fn upper_copy(
+    builder: &mut PatchBuilder,
+    spec: &LayerSpec,
+    v: &RegionVertex,
+    i: usize,
+    id: RegionId,
+) -> Result<u32, LiftError> {
+    let place = v.upper.ok_or(LiftError::MissingContourPlace {
+        region: id,
+        vertex: i,
+        colour: v.colour,
+    })?;
+    let slice = spec.upper_slice.ok_or(LiftError::VertexOnEmptySlice {
+        region: id,
+        vertex: i,
+        side: "upper",
+    })?;
+    Ok(builder.contour_vertex(slice, spec.z_upper, place, v.position))
+}
+
+/// Roof-internal dihedral angles (edges where both roof triangles use the same two lifted
+/// vertices) and the roof volume.
+fn measure_roof(
+    builder: &mut PatchBuilder,
+    region: &RegionTriangulation,
+    lifted: &[[u32; 3]],
+    first_triangle: usize,
+    spec: &LayerSpec,
+    id: RegionId,
+) {
+    let mut edges: Vec<([u32; 2], u32)> = Vec::with_capacity(lifted.len() * 3);
+    for (t, tri) in lifted.iter().enumerate() {
+        for i in 0..3 {
+            let (a, b) = (tri[i], tri[(i + 1) % 3]);
+            edges.push(([a.min(b), a.max(b)], t as u32));
+        }
+    }
+    edges.sort_unstable();
+    for pair in edges.windows(2) {
+        if pair[0].0 == pair[1].0 {
+            let t1 = first_triangle + pair[0].1 as usize;
+            let t2 = first_triangle + pair[1].1 as usize;
+            let angle = dihedral(&builder.patch, t1, t2);
+            let quality = &mut builder.patch.quality;
+            quality.roof_internal_edges += 1;
+            quality.roof_internal_dihedral_sum += angle;
+            quality.roof_internal_min_dihedral = quality.roof_internal_min_dihedral.min(angle);
+        }
+    }
+    for (t, tri) in region.triangles.iter().enumerate() {
+        let [a, b, c] = tri.vertices.map(|v| region.vertices[v as usize].position);
+        let area = (b - a).perp_dot(c - a) / 2.0;
+        let mean_z = lifted[t]
+            .iter()
+            .map(|&v| builder.patch.vertices[v as usize].position.z)
+            .sum::<f64>()
+            / 3.0;
+        let thickness = if id.rising {
+            spec.z_upper - mean_z
+        } else {
+            mean_z - spec.z_lower
+        };
+        builder.patch.quality.roof_volume += area * thickness;
+    }
+}
+
+fn dihedral(patch: &LayerPatch, t1: usize, t2: usize) -> f64 {
+    let normal = |t: usize| {
+        let [a, b, c] = patch.triangles[t].map(|v| patch.vertices[v as usize].position);
+        (b - a).cross(c - a)
+    };
+    let (n1, n2) = (normal(t1), normal(t2));
+    PI - n1.cross(n2).length().atan2(n1.dot(n2))
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,166 @@
+//! Vertical wall strips where both slices share a contour run with the solid on the same side.
+
+use std::collections::{HashMap, HashSet};
+
+use glam::DVec2;
+use strata_core::{BoundaryVertex, ContourPoint, LayerOverlay, SplitPoint, WallPiece};
+
+use crate::{LayerSpec, LiftError, PatchBuilder};
+
+fn bits(p: DVec2) -> (u64, u64) {
+    ((p.x + 0.0).to_bits(), (p.y + 0.0).to_bits())
+}
+
+/// A point of a wall run and on which refined contours it lies.
+#[derive(Debug, Clone, Copy)]
+struct RunPoint {
+    vertex: BoundaryVertex,
+    on_lower: bool,
+    on_upper: bool,
+}
+
+/// Builds the wall triangles of one layer.
+///
+/// Wall pieces are chained into runs (end of one piece = start of the next). Along a run the
+/// lower and upper contours coincide, but each has its own refined points (vertices and split
+/// points); a point of both is *common*. Between consecutive common points the strip is
+/// triangulated as a zipper in run order, so every lower contour piece gets exactly one wall
+/// triangle below it and every upper piece one above it, and neighbouring strips share the
+/// vertical edge at their common point.
+pub(crate) fn lift_walls(
+    builder: &mut PatchBuilder,
+    spec: &LayerSpec,
+    overlay: &LayerOverlay,
+) -> Result<(), LiftError> {
+    if overlay.walls.is_empty() {
+        return Ok(());
+    }
+    let (Some(lower_slice), Some(upper_slice)) = (spec.lower_slice, spec.upper_slice) else {
+        return Err(LiftError::WallOnEmptySlice);
+    };
+    let split_set = |splits: &[SplitPoint]| -> HashSet<(u64, u64)> {
+        splits.iter().map(|s| bits(s.position)).collect()
+    };
+    let lower_splits = split_set(&overlay.lower_splits);
+    let upper_splits = split_set(&overlay.upper_splits);
+    let on = |place: Option<ContourPoint>, splits: &HashSet<(u64, u64)>, p: DVec2| match place {
+        Some(ContourPoint::Vertex { .. }) => true,
+        Some(ContourPoint::OnSegment(_)) => splits.contains(&bits(p)),
+        None => false,
+    };
+    for run in chain_runs(&overlay.walls)? {
+        let points: Vec<RunPoint> = run
+            .iter()
+            .map(|v| RunPoint {
+                vertex: *v,
+                on_lower: on(v.lower, &lower_splits, v.position),
+                on_upper: on(v.upper, &upper_splits, v.position),
+            })
+            .collect();
+        zip_run(builder, spec, lower_slice, upper_slice, &points)?;
+    }
+    Ok(())
+}
+
+/// Chains pieces into runs. A run is returned as its sequence of points; a closed run repeats
+/// its first point at the end.
+fn chain_runs(pieces: &[WallPiece]) -> Result<Vec<Vec<BoundaryVertex>>, LiftError> {
+    let mut by_start: HashMap<(u64, u64), usize> = HashMap::with_capacity(pieces.len());
+    for (i, piece) in pieces.iter().enumerate() {
+        if by_start.insert(bits(piece.start.position), i).is_some() {
+            return Err(LiftError::WallBranches {
+                x: piece.start.position.x,
+                y: piece.start.position.y,
+            });
+        }
+    }
+    let ends: HashSet<(u64, u64)> = pieces.iter().map(|p| bits(p.end.position)).collect();
+    let mut used = vec![false; pieces.len()];
+    let mut runs = Vec::new();
+    // Open runs first, from pieces whose start is no piece's end; then what is left is closed.
+    let starts = (0..pieces.len())
+        .filter(|&i| !ends.contains(&bits(pieces[i].start.position)))
+        .chain(0..pieces.len())
+        .collect::<Vec<_>>();
+    for first in starts {
+        if used[first] {
+            continue;
+        }
+        let mut run = vec![pieces[first].start];
+        let mut i = first;
+        loop {
+            used[i] = true;
+            run.push(pieces[i].end);
+            match by_start.get(&bits(pieces[i].end.position)) {
+                Some(&next) if !used[next] => i = next,
+                _ => break,
+            }
+        }
+        runs.push(run);
+    }
+    Ok(runs)
+}
+
+fn zip_run(
+    builder: &mut PatchBuilder,
+    spec: &LayerSpec,
+    lower_slice: u32,
+    upper_slice: u32,
+    points: &[RunPoint],
+) -> Result<(), LiftError> {
+    let closed = points.len() > 1
+        && bits(points[0].vertex.position) == bits(points[points.len() - 1].vertex.position);
+    let common: Vec<usize> = (0..points.len())
+        .filter(|&i| points[i].on_lower && points[i].on_upper)
+        .collect();
+    let not_shared = |p: &RunPoint| LiftError::WallEndNotShared {
+        x: p.vertex.position.x,
+        y: p.vertex.position.y,
+    };
+    // Rotate a closed run to start at a common point; an open run must start and end at one.
+    let sequence: Vec<RunPoint> = if closed {
+        let &start = common.first().ok_or_else(|| not_shared(&points[0]))?;
+        let body = &points[..points.len() - 1];
+        (0..=body.len())
+            .map(|k| body[(start + k) % body.len()])
+            .collect()
+    } else {
+        let (first, last) = (&points[0], &points[points.len() - 1]);
+        if !(first.on_lower && first.on_upper) {
+            return Err(not_shared(first));
+        }
+        if !(last.on_lower && last.on_upper) {
+            return Err(not_shared(last));
+        }
+        points.to_vec()
+    };
+    // `on_lower` / `on_upper` are only true when the place on that contour is set, so the
+    // `None` arm is unreachable; it reports the point rather than panicking.
+    let bottom_vertex = |b: &mut PatchBuilder, p: &RunPoint| match p.vertex.lower {
+        Some(place) => Ok(b.contour_vertex(lower_slice, spec.z_lower, place, p.vertex.position)),
+        None => Err(not_shared(p)),
+    };
+    let top_vertex = |b: &mut PatchBuilder, p: &RunPoint| match p.vertex.upper {
+        Some(place) => Ok(b.contour_vertex(upper_slice, spec.z_upper, place, p.vertex.position)),
+        None => Err(not_shared(p)),
+    };
+    let mut cb = bottom_vertex(builder, &sequence[0])?;
+    let mut ct = top_vertex(builder, &sequence[0])?;
+    let before = builder.patch.triangles.len();
+    for p in &sequence[1..] {
+        // Solid to the left of the run: (bottom, next bottom, top) and (bottom, next top, top)
+        // face to the right, out of the solid.
+        if p.on_lower {
+            let nb = bottom_vertex(builder, p)?;
+            builder.patch.triangles.push([cb, nb, ct]);
+            cb = nb;
+        }
+        if p.on_upper {
+            let nt = top_vertex(builder, p)?;
+            builder.patch.triangles.push([cb, nt, ct]);
+            ct = nt;
+        }
+    }
+    builder.patch.quality.wall_triangles += builder.patch.triangles.len() - before;
+    Ok(())
+}
