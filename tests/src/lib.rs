@@ -1,6 +1,8 @@
 //! Helpers shared by Strata's workspace integration tests: where the repository is, and the
 //! fixtures it ships.
 
+pub mod generate;
+
 use std::path::PathBuf;
 
 /// The repository root (the workspace directory).
