@@ -186,7 +186,7 @@ pub fn object(rng: &mut Rng, recipe: &Recipe, name: String) -> ContourObject {
         let rings = rings
             .into_iter()
             .map(|r| transform(recipe, r))
-            .filter(|r| ring_is_usable(r))
+            .filter(ring_is_usable)
             .collect();
         slices.push(Slice {
             z: z * recipe.scale,
