@@ -3,14 +3,296 @@
 //! Closed, watertight 3D solids from stacks of parallel planar contours, by the contour
 //! interpolation of Bereg, Jiang and Zhu ("Contour Interpolation with Bounded Dihedral Angles").
 //!
+//! ```no_run
+//! use strata::{reconstruct, Options};
+//! # fn main() -> Result<(), Box<dyn std::error::Error>> {
+//! let read = strata::io::read_contours_json(std::path::Path::new("fixtures/y-branch.json"))?;
+//! let result = reconstruct(&read.stack, &Options::default())?;
+//! for object in &result.objects {
+//!     println!("{}: {} triangles, volume {:.3}", object.name,
+//!              object.mesh.triangle_count(), object.report.mesh.volume);
+//! }
+//! # Ok(()) }
+//! ```
+//!
 //! This is the facade: it re-exports each stage crate as a module and wires them together.
-//! It owns the order of the stages and the parallelism over layers and objects; it owns no
-//! geometry of its own.
+//! **Owns:** the order of the stages, the fixpoint that makes neighbouring layers split shared
+//! contour edges alike, caps, the parallelism over objects and layers (rayon), and the quality
+//! report. **Owns no geometry of its own:** every geometric decision is made in a stage crate.
 #![cfg_attr(not(test), warn(clippy::unwrap_used))]
 
+mod object;
+mod report;
+
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use rayon::prelude::*;
+use thiserror::Error;
+
+pub use report::{LayerReport, MeshReport, ObjectReport, StageTimes};
 pub use strata_core as core;
 pub use strata_dihedral as dihedral;
 pub use strata_io as io;
 pub use strata_lift as lift;
 pub use strata_overlay as overlay;
 pub use strata_stcc as stcc;
+
+use strata_core::{ContourError, ContourStack, NormalisedSlice, SplitPoint, TriMesh, ValidationLimits};
+use strata_lift::GreenHeight;
+
+/// How the first and last slice of an object (and of every branch that starts or ends) are closed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Caps {
+    /// A flat cap: the triangulated slice region at the slice's height.
+    #[default]
+    Flat,
+    /// A tent: interpolate to an empty slice half a slice spacing beyond the last slice.
+    Tent,
+}
+
+/// Everything `reconstruct` can be told.
+#[derive(Debug, Clone)]
+pub struct Options {
+    /// How the ends are closed.
+    pub caps: Caps,
+    /// How green Steiner points get their height.
+    pub green_height: GreenHeight,
+    /// Run the dihedral optimiser (paper §3) with these options after stacking.
+    pub optimise: Option<strata_dihedral::OptimiseOptions>,
+    /// Worker threads; `None` uses rayon's global pool (one thread per core).
+    pub threads: Option<usize>,
+    /// Input limits applied before anything else.
+    pub limits: ValidationLimits,
+    /// Overlay options (grid policy).
+    pub overlay: strata_overlay::OverlayOptions,
+    /// STCC options.
+    pub stcc: strata_stcc::StccOptions,
+    /// How many times the layers may be re-overlaid so that neighbouring layers split shared
+    /// contour edges at the same points. Two rounds suffice unless snapped junctions create new
+    /// crossings (inputs with features below the grid resolution).
+    pub max_split_rounds: usize,
+    /// Keep the normalised slices and final split points in the result (for invariant checks).
+    pub keep_diagnostics: bool,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            caps: Caps::default(),
+            green_height: GreenHeight::default(),
+            optimise: None,
+            threads: None,
+            limits: ValidationLimits::default(),
+            overlay: Default::default(),
+            stcc: Default::default(),
+            max_split_rounds: 8,
+            keep_diagnostics: false,
+        }
+    }
+}
+
+/// Where in an object a stage failed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Place {
+    /// Slice `k` (normalisation, caps).
+    Slice(usize),
+    /// Layer `k`, between slices `k` and `k + 1`.
+    Layer(usize),
+    /// The cap below the first slice or above the last one.
+    Cap {
+        /// True for the top cap.
+        top: bool,
+    },
+    /// The object as a whole.
+    Object,
+}
+
+impl std::fmt::Display for Place {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Place::Slice(k) => write!(f, "slice {k}"),
+            Place::Layer(k) => write!(f, "layer {k} (slices {k}–{})", k + 1),
+            Place::Cap { top: false } => f.write_str("bottom cap"),
+            Place::Cap { top: true } => f.write_str("top cap"),
+            Place::Object => f.write_str("the object"),
+        }
+    }
+}
+
+/// Why a stage failed.
+#[derive(Debug, Error)]
+pub enum StageError {
+    /// Normalisation or overlay.
+    #[error(transparent)]
+    Overlay(#[from] strata_overlay::OverlayError),
+    /// Triangulation.
+    #[error("region {region}: {source}")]
+    Stcc {
+        /// `falling N` or `rising N`.
+        region: String,
+        /// The STCC error.
+        source: strata_stcc::StccError,
+    },
+    /// Lifting and stacking.
+    #[error(transparent)]
+    Lift(#[from] strata_lift::LiftError),
+    /// The dihedral optimiser.
+    #[error(transparent)]
+    Optimise(#[from] strata_dihedral::OptimiseError),
+    /// The split fixpoint did not settle.
+    #[error("neighbouring layers kept adding split points after {rounds} rounds; the contours have features finer than the overlay grid")]
+    SplitsDidNotSettle {
+        /// Rounds run.
+        rounds: usize,
+    },
+    /// An object of one slice has no spacing to build tents from.
+    #[error("the object has a single slice and no other object gives a slice spacing, so it cannot be given a thickness")]
+    NoThickness,
+}
+
+/// Why `reconstruct` failed.
+#[derive(Debug, Error)]
+pub enum ReconstructError {
+    /// The input breaks a rule of the contour model.
+    #[error(transparent)]
+    Input(#[from] ContourError),
+    /// A stage failed on one object.
+    #[error("object {object:?}, {place}: {source}")]
+    Stage {
+        /// Object name.
+        object: String,
+        /// Where.
+        place: Place,
+        /// Why.
+        source: StageError,
+    },
+    /// The thread pool could not be built.
+    #[error("could not start {threads} worker threads: {message}")]
+    Threads {
+        /// Requested threads.
+        threads: usize,
+        /// What rayon said.
+        message: String,
+    },
+}
+
+impl ReconstructError {
+    /// True when the input is at fault (bad data), false for an internal failure.
+    pub fn is_input_error(&self) -> bool {
+        matches!(self, ReconstructError::Input(_))
+    }
+}
+
+/// Progress of a reconstruction: layers (including caps) done out of the total.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Progress {
+    /// Layers finished.
+    pub done: usize,
+    /// Layers in all.
+    pub total: usize,
+}
+
+/// One reconstructed object.
+#[derive(Debug, Clone)]
+pub struct ObjectReconstruction {
+    /// Object name.
+    pub name: String,
+    /// The closed mesh.
+    pub mesh: TriMesh,
+    /// Quality report.
+    pub report: ObjectReport,
+    /// Normalised slices and their final split points (only with `keep_diagnostics`).
+    pub diagnostics: Option<Diagnostics>,
+}
+
+/// Intermediate results kept for invariant checks.
+#[derive(Debug, Clone)]
+pub struct Diagnostics {
+    /// The normalised slices.
+    pub slices: Vec<NormalisedSlice>,
+    /// For each slice, every point its contour is split at, sorted.
+    pub splits: Vec<Vec<SplitPoint>>,
+    /// The final overlay of every layer.
+    pub layers: Vec<strata_core::LayerOverlay>,
+}
+
+/// The result of [`reconstruct`].
+#[derive(Debug, Clone)]
+pub struct Reconstruction {
+    /// Objects in input order.
+    pub objects: Vec<ObjectReconstruction>,
+}
+
+/// Reconstructs every object of `stack`.
+pub fn reconstruct(
+    stack: &ContourStack,
+    options: &Options,
+) -> Result<Reconstruction, ReconstructError> {
+    reconstruct_with_progress(stack, options, &|_| {})
+}
+
+/// [`reconstruct`], calling `progress` after every layer.
+pub fn reconstruct_with_progress(
+    stack: &ContourStack,
+    options: &Options,
+    progress: &(dyn Fn(Progress) + Sync),
+) -> Result<Reconstruction, ReconstructError> {
+    stack.validate(&options.limits)?;
+    match options.threads {
+        None => run(stack, options, progress),
+        Some(threads) => rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .map_err(|e| ReconstructError::Threads {
+                threads,
+                message: e.to_string(),
+            })?
+            .install(|| run(stack, options, progress)),
+    }
+}
+
+fn run(
+    stack: &ContourStack,
+    options: &Options,
+    progress: &(dyn Fn(Progress) + Sync),
+) -> Result<Reconstruction, ReconstructError> {
+    let total: usize = stack
+        .objects
+        .iter()
+        .map(|o| o.slices.len().saturating_sub(1) + 2)
+        .sum();
+    let done = AtomicUsize::new(0);
+    let tick = || {
+        let d = done.fetch_add(1, Ordering::Relaxed) + 1;
+        progress(Progress { done: d, total });
+    };
+    let fallback_spacing = stack_median_spacing(stack);
+    let objects = stack
+        .objects
+        .par_iter()
+        .map(|object| {
+            object::reconstruct_object(object, options, fallback_spacing, &tick).map_err(
+                |(place, source)| ReconstructError::Stage {
+                    object: object.name.clone(),
+                    place,
+                    source,
+                },
+            )
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(Reconstruction { objects })
+}
+
+/// Median spacing between consecutive slices over the whole stack.
+fn stack_median_spacing(stack: &ContourStack) -> Option<f64> {
+    let mut gaps: Vec<f64> = stack
+        .objects
+        .iter()
+        .flat_map(|o| o.slices.windows(2).map(|w| w[1].z - w[0].z))
+        .collect();
+    if gaps.is_empty() {
+        return None;
+    }
+    gaps.sort_by(f64::total_cmp);
+    Some(gaps[gaps.len() / 2])
+}

@@ -1,0 +1,359 @@
+//! The pipeline for one object: normalise, overlay (to a split fixpoint), triangulate, lift, cap,
+//! weld, check, optimise.
+
+use std::time::Instant;
+
+use rayon::prelude::*;
+use strata_core::{
+    ColouredPolygon, ContourObject, Grid, LayerOverlay, NormalisedSlice, RegionTriangulation,
+    SplitPoint, checks,
+};
+use strata_lift::{LayerPatch, LayerSpec, LiftOptions, MeshAssembler};
+use strata_overlay::{normalise_slice, overlay_layer};
+
+use crate::report::{self, LayerReport, StageTimes};
+use crate::{Caps, Diagnostics, ObjectReconstruction, Options, Place, StageError};
+
+type StageResult<T> = Result<T, (Place, StageError)>;
+
+/// A layer's overlay with its regions triangulated.
+struct TriangulatedLayer {
+    overlay: LayerOverlay,
+    falling: Vec<RegionTriangulation>,
+    rising: Vec<RegionTriangulation>,
+}
+
+pub(crate) fn reconstruct_object(
+    object: &ContourObject,
+    options: &Options,
+    fallback_spacing: Option<f64>,
+    tick: &(dyn Fn() + Sync),
+) -> StageResult<ObjectReconstruction> {
+    let mut times = StageTimes::default();
+    let started = Instant::now();
+    let grid = strata_overlay::choose_grid(object, &options.overlay)
+        .map_err(|e| (Place::Object, e.into()))?;
+    let slices: Vec<NormalisedSlice> = object
+        .slices
+        .par_iter()
+        .enumerate()
+        .map(|(k, s)| {
+            normalise_slice(s, &grid, &options.overlay).map_err(|e| (Place::Slice(k), e.into()))
+        })
+        .collect::<StageResult<_>>()?;
+    times.normalise = started.elapsed().as_secs_f64();
+
+    let started = Instant::now();
+    let (layers, splits, rounds) = overlay_to_fixpoint(&slices, &grid, options)?;
+    times.overlay = started.elapsed().as_secs_f64();
+
+    let started = Instant::now();
+    let layers: Vec<TriangulatedLayer> = layers
+        .into_par_iter()
+        .enumerate()
+        .map(|(k, overlay)| triangulate_layer(overlay, options).map_err(|e| (Place::Layer(k), e)))
+        .collect::<StageResult<_>>()?;
+    times.stcc = started.elapsed().as_secs_f64();
+
+    let started = Instant::now();
+    let lift_options = LiftOptions {
+        green_height: options.green_height,
+    };
+    let patches: Vec<LayerPatch> = layers
+        .par_iter()
+        .enumerate()
+        .map(|(k, layer)| {
+            let spec = LayerSpec {
+                z_lower: slices[k].z,
+                z_upper: slices[k + 1].z,
+                lower_slice: Some(k as u32),
+                upper_slice: Some(k as u32 + 1),
+            };
+            let patch = strata_lift::lift_layer(
+                &spec,
+                &layer.overlay,
+                &layer.falling,
+                &layer.rising,
+                &lift_options,
+            )
+            .map_err(|e| (Place::Layer(k), e.into()));
+            tick();
+            patch
+        })
+        .collect::<StageResult<_>>()?;
+    let caps = build_caps(&slices, &grid, &splits, options, fallback_spacing, &lift_options)?;
+    tick();
+    tick();
+    times.lift = started.elapsed().as_secs_f64();
+
+    let started = Instant::now();
+    let mut assembler = MeshAssembler::new();
+    assembler.add(&caps[0]);
+    for patch in &patches {
+        assembler.add(patch);
+    }
+    assembler.add(&caps[1]);
+    let mut mesh = assembler.finish();
+    times.assemble = started.elapsed().as_secs_f64();
+
+    let optimiser = match &options.optimise {
+        None => None,
+        Some(optimise_options) => {
+            let started = Instant::now();
+            let outcome = strata_dihedral::optimise(&mut mesh, optimise_options)
+                .map_err(|e| (Place::Object, e.into()))?;
+            times.optimise = started.elapsed().as_secs_f64();
+            Some(outcome)
+        }
+    };
+
+    let started = Instant::now();
+    let check = checks::check_mesh(&mesh);
+    times.check = started.elapsed().as_secs_f64();
+
+    let layer_reports: Vec<LayerReport> = layers
+        .iter()
+        .zip(&patches)
+        .enumerate()
+        .map(|(k, (layer, patch))| {
+            report::layer_report(
+                k,
+                &slices[k],
+                &slices[k + 1],
+                &layer.overlay,
+                &layer.falling,
+                &layer.rising,
+                patch,
+            )
+        })
+        .collect();
+    let repairs = slices
+        .iter()
+        .enumerate()
+        .flat_map(|(k, s)| s.repairs.iter().map(move |r| report::repair_report(k, r)))
+        .collect();
+    let report = report::object_report(
+        &object.name,
+        layer_reports,
+        &check,
+        &caps,
+        rounds,
+        repairs,
+        optimiser,
+        times,
+    );
+    let diagnostics = options.keep_diagnostics.then(|| Diagnostics {
+        slices,
+        splits,
+        layers: layers.into_iter().map(|l| l.overlay).collect(),
+    });
+    Ok(ObjectReconstruction {
+        name: object.name.clone(),
+        mesh,
+        report,
+        diagnostics,
+    })
+}
+
+/// Overlays every layer until neighbouring layers agree on the split points of the slice they
+/// share: a slice's contour must be split at the junctions of the layer below *and* of the layer
+/// above, or the mesh would have T-junctions. Round 1 overlays with no extra splits; each later
+/// round re-overlays only the layers whose slices gained splits, with the union of both
+/// neighbours' splits. Returns the final overlays, the split points of every slice, and the rounds.
+fn overlay_to_fixpoint(
+    slices: &[NormalisedSlice],
+    grid: &Grid,
+    options: &Options,
+) -> StageResult<(Vec<LayerOverlay>, Vec<Vec<SplitPoint>>, usize)> {
+    let layer_count = slices.len().saturating_sub(1);
+    let mut splits: Vec<Vec<SplitPoint>> = vec![Vec::new(); slices.len()];
+    let mut layers: Vec<Option<LayerOverlay>> = vec![None; layer_count];
+    let mut dirty = vec![true; layer_count];
+    for round in 1..=options.max_split_rounds {
+        let recomputed: Vec<(usize, LayerOverlay)> = (0..layer_count)
+            .into_par_iter()
+            .filter(|&k| dirty[k])
+            .map(|k| {
+                overlay_layer(
+                    &slices[k],
+                    &slices[k + 1],
+                    grid,
+                    &splits[k],
+                    &splits[k + 1],
+                    &options.overlay,
+                )
+                .map(|o| (k, o))
+                .map_err(|e| (Place::Layer(k), e.into()))
+            })
+            .collect::<StageResult<_>>()?;
+        for (k, overlay) in recomputed {
+            layers[k] = Some(overlay);
+        }
+        // The split set each slice needs now: the union of what both neighbouring layers report.
+        let mut changed = vec![false; slices.len()];
+        for (s, slice_splits) in splits.iter_mut().enumerate() {
+            let mut wanted: Vec<SplitPoint> = Vec::new();
+            if s > 0
+                && let Some(below) = &layers[s - 1]
+            {
+                wanted.extend_from_slice(&below.upper_splits);
+            }
+            if let Some(Some(above)) = layers.get(s) {
+                wanted.extend_from_slice(&above.lower_splits);
+            }
+            canonicalise(&mut wanted);
+            if wanted != *slice_splits {
+                *slice_splits = wanted;
+                changed[s] = true;
+            }
+        }
+        for (k, d) in dirty.iter_mut().enumerate() {
+            *d = changed[k] || changed[k + 1];
+        }
+        if !dirty.iter().any(|&d| d) {
+            let layers = layers.into_iter().flatten().collect();
+            return Ok((layers, splits, round));
+        }
+    }
+    Err((
+        Place::Object,
+        StageError::SplitsDidNotSettle {
+            rounds: options.max_split_rounds,
+        },
+    ))
+}
+
+/// Sorts split points by segment and position and removes duplicates, so that split sets can be
+/// compared exactly.
+fn canonicalise(splits: &mut Vec<SplitPoint>) {
+    let key = |s: &SplitPoint| {
+        (
+            s.segment,
+            (s.position.x + 0.0).to_bits(),
+            (s.position.y + 0.0).to_bits(),
+        )
+    };
+    splits.sort_by_key(key);
+    splits.dedup_by_key(|s| key(s));
+}
+
+fn triangulate_layer(
+    overlay: LayerOverlay,
+    options: &Options,
+) -> Result<TriangulatedLayer, StageError> {
+    let run = |regions: &[ColouredPolygon], kind: &str| -> Result<Vec<_>, StageError> {
+        regions
+            .par_iter()
+            .enumerate()
+            .map(|(i, region)| {
+                strata_stcc::triangulate_region(region, &options.stcc).map_err(|source| {
+                    StageError::Stcc {
+                        region: format!("{kind} {i}"),
+                        source,
+                    }
+                })
+            })
+            .collect()
+    };
+    let falling = run(&overlay.falling, "falling")?;
+    let rising = run(&overlay.rising, "rising")?;
+    Ok(TriangulatedLayer {
+        overlay,
+        falling,
+        rising,
+    })
+}
+
+/// The bottom and top caps (flat or tents). An object of one slice always gets tents, since two
+/// flat caps at one height would enclose nothing.
+fn build_caps(
+    slices: &[NormalisedSlice],
+    grid: &Grid,
+    splits: &[Vec<SplitPoint>],
+    options: &Options,
+    fallback_spacing: Option<f64>,
+    lift_options: &LiftOptions,
+) -> StageResult<[LayerPatch; 2]> {
+    let last = slices.len() - 1;
+    let caps = if last == 0 { Caps::Tent } else { options.caps };
+    let spacing_below = if last > 0 {
+        Some(slices[1].z - slices[0].z)
+    } else {
+        fallback_spacing
+    };
+    let spacing_above = if last > 0 {
+        Some(slices[last].z - slices[last - 1].z)
+    } else {
+        fallback_spacing
+    };
+    let cap = |top: bool| -> StageResult<LayerPatch> {
+        let place = Place::Cap { top };
+        let k = if top { last } else { 0 };
+        let slice = &slices[k];
+        match caps {
+            Caps::Flat => {
+                let empty = NormalisedSlice::default();
+                let overlay =
+                    overlay_layer(slice, &empty, grid, &splits[k], &[], &options.overlay)
+                        .map_err(|e| (place, e.into()))?;
+                let regions = overlay
+                    .falling
+                    .iter()
+                    .enumerate()
+                    .map(|(i, region)| {
+                        strata_stcc::triangulate_plain(region).map_err(|source| {
+                            (
+                                place,
+                                StageError::Stcc {
+                                    region: format!("cap {i}"),
+                                    source,
+                                },
+                            )
+                        })
+                    })
+                    .collect::<StageResult<Vec<_>>>()?;
+                strata_lift::lift_flat_cap(k as u32, slice.z, &regions, top)
+                    .map_err(|e| (place, e.into()))
+            }
+            Caps::Tent => {
+                let spacing = if top { spacing_above } else { spacing_below }
+                    .ok_or((place, StageError::NoThickness))?;
+                let empty_z = if top {
+                    slice.z + spacing / 2.0
+                } else {
+                    slice.z - spacing / 2.0
+                };
+                let empty = NormalisedSlice {
+                    z: empty_z,
+                    ..NormalisedSlice::default()
+                };
+                let (lower, upper, lower_splits, upper_splits): (_, _, &[SplitPoint], &[SplitPoint]) =
+                    if top {
+                        (slice, &empty, &splits[k], &[])
+                    } else {
+                        (&empty, slice, &[], &splits[k])
+                    };
+                let overlay =
+                    overlay_layer(lower, upper, grid, lower_splits, upper_splits, &options.overlay)
+                        .map_err(|e| (place, e.into()))?;
+                let layer = triangulate_layer(overlay, options).map_err(|e| (place, e))?;
+                let spec = LayerSpec {
+                    z_lower: lower.z,
+                    z_upper: upper.z,
+                    lower_slice: top.then_some(k as u32),
+                    upper_slice: (!top).then_some(k as u32),
+                };
+                strata_lift::lift_layer(
+                    &spec,
+                    &layer.overlay,
+                    &layer.falling,
+                    &layer.rising,
+                    lift_options,
+                )
+                .map_err(|e| (place, e.into()))
+            }
+        }
+    };
+    let (bottom, top) = rayon::join(|| cap(false), || cap(true));
+    Ok([bottom?, top?])
+}

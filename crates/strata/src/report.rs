@@ -1,0 +1,286 @@
+//! The quality report: per object and per layer, everything the brief asks to be measured.
+//! Angles are in degrees, times in seconds, lengths in the input's units.
+
+use serde::Serialize;
+use strata_core::checks::MeshCheck;
+use strata_core::{LayerOverlay, NormalisedSlice, RegionTriangulation, Repair, RepairKind};
+use strata_lift::LayerPatch;
+
+/// Wall-clock time of every stage for one object (stages run one after another; each is
+/// internally parallel).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct StageTimes {
+    /// Normalising slices.
+    pub normalise: f64,
+    /// Overlaying layers, all split rounds.
+    pub overlay: f64,
+    /// STCC triangulation of all regions.
+    pub stcc: f64,
+    /// Lifting layers and building caps.
+    pub lift: f64,
+    /// Welding patches into one mesh.
+    pub assemble: f64,
+    /// The dihedral optimiser (0 when off).
+    pub optimise: f64,
+    /// Mesh checks.
+    pub check: f64,
+}
+
+impl StageTimes {
+    /// Sum of all stages.
+    pub fn total(&self) -> f64 {
+        self.normalise + self.overlay + self.stcc + self.lift + self.assemble + self.optimise + self.check
+    }
+}
+
+/// Quality of one layer.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LayerReport {
+    /// Layer index (between slices `index` and `index + 1`).
+    pub index: usize,
+    /// Lower slice height.
+    pub z_lower: f64,
+    /// Upper slice height.
+    pub z_upper: f64,
+    /// Falling regions (lower only).
+    pub falling_regions: usize,
+    /// Rising regions (upper only).
+    pub rising_regions: usize,
+    /// Wall pieces.
+    pub wall_pieces: usize,
+    /// Junctions.
+    pub junctions: usize,
+    /// α: the smallest angle of T1 over all regions (degrees; `None` without regions).
+    pub alpha: Option<f64>,
+    /// Smallest angle of T2 over all regions.
+    pub min_angle_t2: Option<f64>,
+    /// α / 8, the bound of Theorem 3.
+    pub alpha_over_8: Option<f64>,
+    /// Smallest dihedral angle between two roof triangles of one region.
+    pub roof_min_dihedral: Option<f64>,
+    /// Mean of those dihedral angles.
+    pub roof_mean_dihedral: Option<f64>,
+    /// Number of roof-internal edges.
+    pub roof_internal_edges: usize,
+    /// Green Steiner points added.
+    pub steiner_points: usize,
+    /// Vertical triangles joining junction copies.
+    pub junction_triangles: usize,
+    /// Wall triangles.
+    pub wall_triangles: usize,
+    /// Area of `P_lower \ P_upper`.
+    pub falling_area: f64,
+    /// Area of `P_upper \ P_lower`.
+    pub rising_area: f64,
+    /// Volume of the layer's solid.
+    pub volume: f64,
+    /// area(P_lower ∩ P_upper) · Δz, the least volume the layer may have.
+    pub volume_min: f64,
+    /// area(P_lower ∪ P_upper) · Δz, the most.
+    pub volume_max: f64,
+}
+
+/// Verdicts and measures of the final mesh.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MeshReport {
+    /// Vertices.
+    pub vertices: usize,
+    /// Triangles.
+    pub triangles: usize,
+    /// Every edge has two triangles, consistently oriented.
+    pub watertight: bool,
+    /// No edge with three or more triangles.
+    pub edge_manifold: bool,
+    /// Vertices where the surface pinches (only where the input touches itself).
+    pub non_manifold_vertices: usize,
+    /// Zero-area triangles.
+    pub degenerate_triangles: usize,
+    /// Connected components.
+    pub components: usize,
+    /// Genus (when watertight).
+    pub genus: Option<i64>,
+    /// Enclosed volume.
+    pub volume: f64,
+    /// Surface area.
+    pub area: f64,
+    /// Smallest dihedral angle over all edges: roofs, seams, walls, junction triangles, caps.
+    pub min_dihedral: f64,
+}
+
+/// One repair normalisation made.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RepairReport {
+    /// Slice index.
+    pub slice: usize,
+    /// Input ring index, when the repair concerns one.
+    pub ring: Option<usize>,
+    /// What was done.
+    pub what: String,
+}
+
+/// The dihedral optimiser's effect.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct OptimiserSummary {
+    /// The optimiser's report, as text-keyed figures.
+    pub details: String,
+}
+
+/// Quality of one object.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ObjectReport {
+    /// Object name.
+    pub name: String,
+    /// The final mesh.
+    pub mesh: MeshReport,
+    /// Smallest α over all layers.
+    pub alpha: Option<f64>,
+    /// Smallest T2 angle over all layers.
+    pub min_angle_t2: Option<f64>,
+    /// α / 8 for the smallest α.
+    pub alpha_over_8: Option<f64>,
+    /// Smallest roof-internal dihedral over all layers.
+    pub roof_min_dihedral: Option<f64>,
+    /// Mean roof-internal dihedral over all layers.
+    pub roof_mean_dihedral: Option<f64>,
+    /// Green Steiner points over all layers and caps.
+    pub steiner_points: usize,
+    /// Overlay rounds until neighbouring layers agreed on split points.
+    pub split_rounds: usize,
+    /// Repairs made while normalising.
+    pub repairs: Vec<RepairReport>,
+    /// Per layer.
+    pub layers: Vec<LayerReport>,
+    /// The optimiser, when it ran.
+    pub optimiser: Option<OptimiserSummary>,
+    /// Time per stage.
+    pub times: StageTimes,
+}
+
+fn deg(radians: f64) -> f64 {
+    radians.to_degrees()
+}
+
+fn min_option(values: impl Iterator<Item = f64>) -> Option<f64> {
+    values.fold(None, |acc, v| Some(acc.map_or(v, |a: f64| a.min(v))))
+}
+
+pub(crate) fn layer_report(
+    index: usize,
+    lower: &NormalisedSlice,
+    upper: &NormalisedSlice,
+    overlay: &LayerOverlay,
+    falling: &[RegionTriangulation],
+    rising: &[RegionTriangulation],
+    patch: &LayerPatch,
+) -> LayerReport {
+    let regions = || falling.iter().chain(rising);
+    let alpha = min_option(regions().map(|r| deg(r.stats.alpha_t1)));
+    let min_angle_t2 = min_option(regions().map(|r| deg(r.stats.min_angle_t2)));
+    let falling_area: f64 = overlay.falling.iter().map(|p| p.area()).sum();
+    let rising_area: f64 = overlay.rising.iter().map(|p| p.area()).sum();
+    let dz = upper.z - lower.z;
+    let intersection = lower.area() - falling_area;
+    let q = &patch.quality;
+    LayerReport {
+        index,
+        z_lower: lower.z,
+        z_upper: upper.z,
+        falling_regions: overlay.falling.len(),
+        rising_regions: overlay.rising.len(),
+        wall_pieces: overlay.walls.len(),
+        junctions: overlay.junctions.len(),
+        alpha,
+        min_angle_t2,
+        alpha_over_8: alpha.map(|a| a / 8.0),
+        roof_min_dihedral: (q.roof_internal_edges > 0).then(|| deg(q.roof_internal_min_dihedral)),
+        roof_mean_dihedral: q.roof_internal_mean_dihedral().map(deg),
+        roof_internal_edges: q.roof_internal_edges,
+        steiner_points: regions().map(|r| r.stats.steiner_total()).sum(),
+        junction_triangles: q.junction_triangles,
+        wall_triangles: q.wall_triangles,
+        falling_area,
+        rising_area,
+        volume: intersection * dz + q.roof_volume,
+        volume_min: intersection * dz,
+        volume_max: (lower.area() + rising_area) * dz,
+    }
+}
+
+pub(crate) fn repair_report(slice: usize, repair: &Repair) -> RepairReport {
+    let what = match &repair.kind {
+        RepairKind::MergedRepeatedPoints { removed } => {
+            format!("merged {removed} repeated point(s)")
+        }
+        RepairKind::RemovedSpikes { removed } => format!("removed {removed} zero-width spike(s)"),
+        RepairKind::ResolvedSelfIntersection => {
+            "the contour crosses itself; resolved by the even-odd rule".to_owned()
+        }
+        RepairKind::ResolvedRingOverlap { other } => {
+            format!("the contour overlaps contour {other}; resolved by the even-odd rule")
+        }
+        RepairKind::Vanished => "the contour encloses no area after the even-odd rule".to_owned(),
+        RepairKind::Other(text) => text.clone(),
+    };
+    RepairReport {
+        slice,
+        ring: repair.ring,
+        what,
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn object_report(
+    name: &str,
+    layers: Vec<LayerReport>,
+    check: &MeshCheck,
+    caps: &[LayerPatch; 2],
+    split_rounds: usize,
+    repairs: Vec<RepairReport>,
+    optimiser: Option<strata_dihedral::OptimiseReport>,
+    times: StageTimes,
+) -> ObjectReport {
+    let alpha = min_option(layers.iter().filter_map(|l| l.alpha));
+    let roof_edges: usize = layers.iter().map(|l| l.roof_internal_edges).sum();
+    let roof_sum: f64 = layers
+        .iter()
+        .filter_map(|l| l.roof_mean_dihedral.map(|m| m * l.roof_internal_edges as f64))
+        .sum();
+    let cap_steiner: usize = caps
+        .iter()
+        .map(|c| {
+            c.vertices
+                .iter()
+                .filter(|v| v.class == strata_core::VertexClass::Steiner)
+                .count()
+        })
+        .sum();
+    ObjectReport {
+        name: name.to_owned(),
+        mesh: MeshReport {
+            vertices: check.vertices,
+            triangles: check.triangles,
+            watertight: check.is_watertight(),
+            edge_manifold: check.edges.non_manifold == 0,
+            non_manifold_vertices: check.non_manifold_vertices,
+            degenerate_triangles: check.degenerate_triangles,
+            components: check.components,
+            genus: check.genus(),
+            volume: check.volume,
+            area: check.area,
+            min_dihedral: deg(check.min_dihedral),
+        },
+        alpha,
+        min_angle_t2: min_option(layers.iter().filter_map(|l| l.min_angle_t2)),
+        alpha_over_8: alpha.map(|a| a / 8.0),
+        roof_min_dihedral: min_option(layers.iter().filter_map(|l| l.roof_min_dihedral)),
+        roof_mean_dihedral: (roof_edges > 0).then(|| roof_sum / roof_edges as f64),
+        steiner_points: layers.iter().map(|l| l.steiner_points).sum::<usize>() + cap_steiner,
+        split_rounds,
+        repairs,
+        layers,
+        optimiser: optimiser.map(|o| OptimiserSummary {
+            details: format!("{o:?}"),
+        }),
+        times,
+    }
+}
