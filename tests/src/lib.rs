@@ -2,6 +2,7 @@
 //! fixtures it ships.
 
 pub mod generate;
+pub mod invariants;
 
 use std::path::PathBuf;
 

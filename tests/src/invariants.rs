@@ -1,0 +1,216 @@
+//! The design brief's invariants as one checker over a reconstructed object: closed oriented
+//! manifold, positive volume, no zero-area triangles, contour fidelity, per-layer shadow tiling of
+//! the symmetric difference against geo's boolean operations, and the layer volume bounds.
+//!
+//! The checker looks only at the input, the output mesh and the normalised slices (kept with
+//! `Options::keep_diagnostics`); it shares no code with the pipeline beyond the core mesh checks,
+//! and its area oracle is geo, not the overlay engine.
+
+use std::collections::{HashMap, HashSet};
+
+use geo::{Area, BooleanOps, Coord, LineString, MultiPolygon, Polygon};
+use strata::ObjectReconstruction;
+use strata::core::checks::{self, MeshCheck};
+use strata::core::{DVec2, NormalisedSlice, SplitPoint, TriMesh};
+
+/// Relative tolerance of area comparisons (against the larger slice area of the layer).
+pub const AREA_TOLERANCE: f64 = 1e-9;
+
+/// What the checker measured, beside the violations.
+#[derive(Debug, Clone, Default)]
+pub struct Findings {
+    /// Broken invariants, one line each.
+    pub violations: Vec<String>,
+    /// Layers whose roof-internal minimum dihedral is below α/8 (Theorem 3), reported not failed.
+    pub theorem3_misses: Vec<String>,
+    /// The mesh check.
+    pub check: Option<MeshCheck>,
+}
+
+impl Findings {
+    /// True when no invariant is broken.
+    pub fn ok(&self) -> bool {
+        self.violations.is_empty()
+    }
+}
+
+fn key(p: DVec2, z: f64) -> (u64, u64, u64) {
+    (
+        (p.x + 0.0).to_bits(),
+        (p.y + 0.0).to_bits(),
+        (z + 0.0).to_bits(),
+    )
+}
+
+/// Checks every invariant on one reconstructed object (which must carry diagnostics).
+pub fn check_object(result: &ObjectReconstruction) -> Findings {
+    let mut f = Findings::default();
+    let mesh = &result.mesh;
+    let check = checks::check_mesh(mesh);
+    let v = &mut f.violations;
+    if !check.is_watertight() {
+        v.push(format!("not watertight: {:?}", check.edges));
+    }
+    if check.degenerate_triangles > 0 {
+        v.push(format!("{} zero-area triangles", check.degenerate_triangles));
+    }
+    if check.volume <= 0.0 {
+        v.push(format!("volume {} is not positive", check.volume));
+    }
+    if check.unused_vertices > 0 {
+        v.push(format!("{} unused vertices", check.unused_vertices));
+    }
+    let Some(diag) = &result.diagnostics else {
+        v.push("no diagnostics kept: run with keep_diagnostics".into());
+        f.check = Some(check);
+        return f;
+    };
+    if check.non_manifold_vertices > 0 && !diag.slices.iter().any(touches_itself) {
+        v.push(format!(
+            "{} non-manifold vertices although no slice touches itself",
+            check.non_manifold_vertices
+        ));
+    }
+    contour_fidelity(mesh, &diag.slices, &diag.splits, v);
+    for k in 0..diag.slices.len().saturating_sub(1) {
+        shadow_tiling(mesh, &diag.slices[k], &diag.slices[k + 1], k, v);
+    }
+    for layer in &result.report.layers {
+        let slack = 1e-9 * layer.volume_max.abs().max(1e-300);
+        if layer.volume < layer.volume_min - slack || layer.volume > layer.volume_max + slack {
+            v.push(format!(
+                "layer {}: volume {} outside [{}, {}]",
+                layer.index, layer.volume, layer.volume_min, layer.volume_max
+            ));
+        }
+        if let (Some(min), Some(bound)) = (layer.roof_min_dihedral, layer.alpha_over_8)
+            && min < bound
+        {
+            f.theorem3_misses.push(format!(
+                "layer {}: roof min dihedral {min:.4}° < α/8 = {bound:.4}°",
+                layer.index
+            ));
+        }
+    }
+    f.check = Some(check);
+    f
+}
+
+/// True when some position occurs twice in a normalised slice (the region touches itself).
+fn touches_itself(slice: &NormalisedSlice) -> bool {
+    let mut seen = HashSet::new();
+    slice
+        .rings
+        .iter()
+        .flatten()
+        .any(|p| !seen.insert(key(*p, 0.0)))
+}
+
+/// Every normalised vertex is a mesh vertex at its slice's z, and every contour segment is a
+/// chain of mesh edges through its split points.
+fn contour_fidelity(
+    mesh: &TriMesh,
+    slices: &[NormalisedSlice],
+    splits: &[Vec<SplitPoint>],
+    v: &mut Vec<String>,
+) {
+    let index: HashMap<(u64, u64, u64), u32> = mesh
+        .positions
+        .iter()
+        .enumerate()
+        .map(|(i, p)| (key(DVec2::new(p.x, p.y), p.z), i as u32))
+        .collect();
+    let edges: HashSet<[u32; 2]> = checks::edge_uses(mesh).into_iter().map(|e| e.edge).collect();
+    for (s, slice) in slices.iter().enumerate() {
+        let mut by_segment: HashMap<(u32, u32), Vec<DVec2>> = HashMap::new();
+        for split in &splits[s] {
+            by_segment
+                .entry((split.segment.ring, split.segment.segment))
+                .or_default()
+                .push(split.position);
+        }
+        for (r, ring) in slice.rings.iter().enumerate() {
+            for i in 0..ring.len() {
+                let (a, b) = (ring[i], ring[(i + 1) % ring.len()]);
+                let mut chain = vec![a];
+                let mut inner = by_segment
+                    .get(&(r as u32, i as u32))
+                    .cloned()
+                    .unwrap_or_default();
+                inner.sort_by(|p, q| (*p - a).length_squared().total_cmp(&(*q - a).length_squared()));
+                chain.extend(inner);
+                chain.push(b);
+                for w in chain.windows(2) {
+                    let ends = [index.get(&key(w[0], slice.z)), index.get(&key(w[1], slice.z))];
+                    match ends {
+                        [Some(&x), Some(&y)] => {
+                            if !edges.contains(&[x.min(y), x.max(y)]) {
+                                v.push(format!(
+                                    "slice {s} ring {r} segment {i}: contour piece {} – {} is not a mesh edge",
+                                    w[0], w[1]
+                                ));
+                                return;
+                            }
+                        }
+                        _ => {
+                            v.push(format!(
+                                "slice {s} ring {r} segment {i}: contour point {} or {} is not a mesh vertex at z = {}",
+                                w[0], w[1], slice.z
+                            ));
+                            return;
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// The slice's region by the even-odd rule, as geo polygons: the XOR of its rings.
+pub fn slice_region(slice: &NormalisedSlice) -> MultiPolygon<f64> {
+    slice
+        .rings
+        .iter()
+        .map(|ring| {
+            let coords: Vec<Coord<f64>> = ring.iter().map(|p| Coord { x: p.x, y: p.y }).collect();
+            MultiPolygon::new(vec![Polygon::new(LineString::new(coords), vec![])])
+        })
+        .fold(MultiPolygon::new(vec![]), |acc, ring| acc.xor(&ring))
+}
+
+/// The shadows of the roof triangles between two slices tile `lower \ upper` (facing up) and
+/// `upper \ lower` (facing down), by area against geo's boolean operations.
+fn shadow_tiling(
+    mesh: &TriMesh,
+    lower: &NormalisedSlice,
+    upper: &NormalisedSlice,
+    k: usize,
+    v: &mut Vec<String>,
+) {
+    let (mut up, mut down) = (0.0, 0.0);
+    for t in 0..mesh.triangle_count() {
+        let [a, b, c] = mesh.corners(t);
+        let within = |z: f64| z >= lower.z && z <= upper.z;
+        if !(within(a.z) && within(b.z) && within(c.z)) || (a.z == b.z && b.z == c.z) {
+            continue;
+        }
+        let area = (b - a).truncate().perp_dot((c - a).truncate()) / 2.0;
+        if area > 0.0 {
+            up += area;
+        } else {
+            down -= area;
+        }
+    }
+    let (pl, pu) = (slice_region(lower), slice_region(upper));
+    let falling = pl.difference(&pu).unsigned_area();
+    let rising = pu.difference(&pl).unsigned_area();
+    let scale = pl.unsigned_area().max(pu.unsigned_area()).max(f64::MIN_POSITIVE);
+    for (what, got, want) in [("falling", up, falling), ("rising", down, rising)] {
+        if (got - want).abs() > AREA_TOLERANCE * scale {
+            v.push(format!(
+                "layer {k}: {what} roof shadows cover {got}, geo says {want} (difference {:e} of the slice area)",
+                (got - want).abs() / scale
+            ));
+        }
+    }
+}
