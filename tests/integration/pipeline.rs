@@ -1,0 +1,144 @@
+//! The whole pipeline on every shipped fixture and on generated stacks: every invariant of the
+//! design brief must hold on every output.
+
+use std::path::Path;
+
+use strata::core::checks;
+use strata::{Caps, Options, Reconstruction, reconstruct};
+use strata_tests::invariants::check_object;
+use strata_tests::{fixtures_dir, generate};
+
+fn options(caps: Caps) -> Options {
+    Options {
+        caps,
+        keep_diagnostics: true,
+        ..Options::default()
+    }
+}
+
+fn build(path: &Path, caps: Caps) -> Reconstruction {
+    let read = strata::io::read_contours_json(path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    reconstruct(&read.stack, &options(caps)).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+fn assert_invariants(what: &str, result: &Reconstruction) {
+    for object in &result.objects {
+        let findings = check_object(object);
+        assert!(
+            findings.ok(),
+            "{what}, object {:?}:\n{}",
+            object.name,
+            findings.violations.join("\n")
+        );
+    }
+}
+
+fn fixture(name: &str) -> std::path::PathBuf {
+    fixtures_dir().join(name)
+}
+
+#[test]
+fn every_fixture_meets_every_invariant_with_both_cap_kinds() {
+    let mut seen = 0;
+    for entry in std::fs::read_dir(fixtures_dir()).expect("fixtures/ exists") {
+        let path = entry.expect("readable dir entry").path();
+        if path.extension().is_none_or(|e| e != "json") {
+            continue;
+        }
+        for caps in [Caps::Flat, Caps::Tent] {
+            let result = build(&path, caps);
+            assert_invariants(&format!("{} with {caps:?} caps", path.display()), &result);
+        }
+        seen += 1;
+    }
+    assert!(seen >= 10, "expected the shipped fixtures, found {seen}");
+}
+
+fn single(name: &str) -> strata::ObjectReconstruction {
+    let mut result = build(&fixture(name), Caps::Flat);
+    assert_eq!(result.objects.len(), 1, "{name}");
+    result.objects.remove(0)
+}
+
+#[test]
+fn identical_slices_are_all_walls() {
+    for name in ["cube.json", "cylinder.json"] {
+        let object = single(name);
+        for layer in &object.report.layers {
+            assert_eq!(layer.falling_regions + layer.rising_regions, 0, "{name}");
+            assert!(layer.wall_pieces > 0, "{name}");
+        }
+        assert_eq!(object.report.steiner_points, 0, "{name}");
+    }
+}
+
+#[test]
+fn topology_matches_the_shape() {
+    let genus = |name: &str| {
+        let object = single(name);
+        let check = checks::check_mesh(&object.mesh);
+        (check.components, check.genus())
+    };
+    assert_eq!(genus("torus.json"), (1, Some(1)));
+    assert_eq!(genus("y-branch.json"), (1, Some(0)));
+    assert_eq!(genus("nested-shells.json"), (2, Some(0)));
+    assert_eq!(genus("sphere.json"), (1, Some(0)));
+    assert_eq!(genus("annulus-tube.json"), (1, Some(1)));
+}
+
+#[test]
+fn generated_stacks_meet_every_invariant() {
+    let cases: u64 = std::env::var("STRATA_GENERATED_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(500);
+    for seed in 0..cases {
+        let (stack, recipes) = generate::stack(seed, 1 + (seed % 3) as usize, 1);
+        let caps = if seed % 2 == 0 { Caps::Flat } else { Caps::Tent };
+        let result = reconstruct(&stack, &options(caps))
+            .unwrap_or_else(|e| panic!("seed {seed} ({recipes:?}): {e}"));
+        assert_invariants(&format!("seed {seed} ({recipes:?})"), &result);
+    }
+}
+
+fn mesh_hash(result: &Reconstruction) -> u64 {
+    // FNV-1a over every coordinate's bits and every index: equal hashes mean identical meshes.
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut eat = |x: u64| {
+        for b in x.to_le_bytes() {
+            h = (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3);
+        }
+    };
+    for object in &result.objects {
+        for p in &object.mesh.positions {
+            eat(p.x.to_bits());
+            eat(p.y.to_bits());
+            eat(p.z.to_bits());
+        }
+        for t in &object.mesh.triangles {
+            for &v in t {
+                eat(u64::from(v));
+            }
+        }
+    }
+    h
+}
+
+#[test]
+fn the_mesh_is_identical_for_1_2_and_8_threads() {
+    for name in ["demo.json", "torus.json", "two-objects.json"] {
+        let read = strata::io::read_contours_json(&fixture(name)).expect("fixture reads");
+        let hashes: Vec<u64> = [1, 2, 8]
+            .iter()
+            .map(|&threads| {
+                let options = Options {
+                    threads: Some(threads),
+                    ..Options::default()
+                };
+                mesh_hash(&reconstruct(&read.stack, &options).expect("reconstructs"))
+            })
+            .collect();
+        assert!(hashes.windows(2).all(|w| w[0] == w[1]), "{name}: {hashes:?}");
+    }
+}
