@@ -48,6 +48,40 @@ impl Ring {
     pub fn new(points: Vec<DVec2>) -> Self {
         Ring { points }
     }
+
+    /// Checks the ring's shape: at least three distinct points (`-0.0` and `0.0` are the same
+    /// point), not all on one line (decided exactly). Coordinates are checked separately
+    /// ([`ValidationLimits::check_coordinate`]).
+    pub fn check_shape(&self) -> Result<(), ContourProblem> {
+        let mut distinct: Vec<(u64, u64)> = self
+            .points
+            .iter()
+            // +0.0 turns -0.0 into +0.0 so that both spellings of zero count as one point.
+            .map(|p| ((p.x + 0.0).to_bits(), (p.y + 0.0).to_bits()))
+            .collect();
+        distinct.sort_unstable();
+        distinct.dedup();
+        if distinct.len() < 3 {
+            return Err(ContourProblem::TooFewPoints {
+                distinct: distinct.len(),
+            });
+        }
+        if ring_is_collinear(&self.points) {
+            return Err(ContourProblem::Collinear);
+        }
+        Ok(())
+    }
+}
+
+impl Slice {
+    /// Checks that a slice at height `z` may follow a slice at height `previous` in the same
+    /// object: z must strictly increase.
+    pub fn check_z_order(previous: f64, z: f64) -> Result<(), ContourProblem> {
+        if z <= previous {
+            return Err(ContourProblem::ZNotIncreasing { previous, z });
+        }
+        Ok(())
+    }
 }
 
 /// Limits applied by [`ContourStack::validate`]. Every number here is a policy, not a
@@ -58,6 +92,25 @@ pub struct ValidationLimits {
     /// or parsing mistakes, and keeping coordinates below it leaves the integer overlay grid
     /// enough bits for sub-nanometre resolution on millimetre data.
     pub max_abs_coordinate: f64,
+}
+
+impl ValidationLimits {
+    /// Checks one coordinate (`axis` is `"x"`, `"y"` or `"z"`): it must be finite and within
+    /// [`ValidationLimits::max_abs_coordinate`]. Streaming readers call this on every number as
+    /// they read it, so that the error can point at the number in the file.
+    pub fn check_coordinate(&self, axis: &'static str, value: f64) -> Result<(), ContourProblem> {
+        if !value.is_finite() {
+            return Err(ContourProblem::NonFinite { axis, value });
+        }
+        if value.abs() > self.max_abs_coordinate {
+            return Err(ContourProblem::TooLarge {
+                axis,
+                value,
+                limit: self.max_abs_coordinate,
+            });
+        }
+        Ok(())
+    }
 }
 
 impl Default for ValidationLimits {
@@ -267,20 +320,17 @@ impl ContourObject {
         let mut previous_z: Option<f64> = None;
         for (slice_index, slice) in self.slices.iter().enumerate() {
             let slice_location = location.clone().with_slice(slice_index, Some(slice.z));
-            check_coordinate("z", slice.z, limits).map_err(|problem| ContourError {
-                location: Box::new(slice_location.clone()),
-                problem,
-            })?;
-            if let Some(previous) = previous_z
-                && slice.z <= previous
-            {
-                return Err(ContourError {
-                    location: Box::new(slice_location),
-                    problem: ContourProblem::ZNotIncreasing {
-                        previous,
-                        z: slice.z,
-                    },
-                });
+            limits
+                .check_coordinate("z", slice.z)
+                .map_err(|problem| ContourError {
+                    location: Box::new(slice_location.clone()),
+                    problem,
+                })?;
+            if let Some(previous) = previous_z {
+                Slice::check_z_order(previous, slice.z).map_err(|problem| ContourError {
+                    location: Box::new(slice_location.clone()),
+                    problem,
+                })?;
             }
             previous_z = Some(slice.z);
             for (ring_index, ring) in slice.rings.iter().enumerate() {
@@ -292,24 +342,6 @@ impl ContourObject {
     }
 }
 
-fn check_coordinate(
-    axis: &'static str,
-    value: f64,
-    limits: &ValidationLimits,
-) -> Result<(), ContourProblem> {
-    if !value.is_finite() {
-        return Err(ContourProblem::NonFinite { axis, value });
-    }
-    if value.abs() > limits.max_abs_coordinate {
-        return Err(ContourProblem::TooLarge {
-            axis,
-            value,
-            limit: limits.max_abs_coordinate,
-        });
-    }
-    Ok(())
-}
-
 fn validate_ring(
     ring: &Ring,
     location: &Location,
@@ -317,35 +349,18 @@ fn validate_ring(
 ) -> Result<(), ContourError> {
     for (point_index, p) in ring.points.iter().enumerate() {
         for (axis, value) in [("x", p.x), ("y", p.y)] {
-            check_coordinate(axis, value, limits).map_err(|problem| ContourError {
-                location: Box::new(location.clone().with_point(point_index)),
-                problem,
-            })?;
+            limits
+                .check_coordinate(axis, value)
+                .map_err(|problem| ContourError {
+                    location: Box::new(location.clone().with_point(point_index)),
+                    problem,
+                })?;
         }
     }
-    let mut distinct: Vec<(u64, u64)> = ring
-        .points
-        .iter()
-        // +0.0 turns -0.0 into +0.0 so that both spellings of zero count as one point.
-        .map(|p| ((p.x + 0.0).to_bits(), (p.y + 0.0).to_bits()))
-        .collect();
-    distinct.sort_unstable();
-    distinct.dedup();
-    if distinct.len() < 3 {
-        return Err(ContourError {
-            location: Box::new(location.clone()),
-            problem: ContourProblem::TooFewPoints {
-                distinct: distinct.len(),
-            },
-        });
-    }
-    if ring_is_collinear(&ring.points) {
-        return Err(ContourError {
-            location: Box::new(location.clone()),
-            problem: ContourProblem::Collinear,
-        });
-    }
-    Ok(())
+    ring.check_shape().map_err(|problem| ContourError {
+        location: Box::new(location.clone()),
+        problem,
+    })
 }
 
 /// True when every point of `points` lies on the line through its first two distinct points
@@ -485,6 +500,31 @@ mod tests {
             DVec2::new(1.0, 0.5),
         ]);
         assert_eq!(problem(&stack(vec![exact_line])), ContourProblem::Collinear);
+    }
+
+    #[test]
+    fn per_item_checks_agree_with_validate() {
+        let limits = ValidationLimits::default();
+        assert_eq!(limits.check_coordinate("x", 1e9), Ok(()));
+        assert!(matches!(
+            limits.check_coordinate("x", -1.5e9),
+            Err(ContourProblem::TooLarge { axis: "x", .. })
+        ));
+        assert!(matches!(
+            limits.check_coordinate("y", f64::NEG_INFINITY),
+            Err(ContourProblem::NonFinite { axis: "y", .. })
+        ));
+        assert_eq!(square(0.0, 0.0, 1.0).check_shape(), Ok(()));
+        let flat = Ring::new(vec![DVec2::ZERO, DVec2::X, DVec2::new(3.0, 0.0)]);
+        assert_eq!(flat.check_shape(), Err(ContourProblem::Collinear));
+        assert_eq!(Slice::check_z_order(1.0, 1.5), Ok(()));
+        assert_eq!(
+            Slice::check_z_order(1.0, 1.0),
+            Err(ContourProblem::ZNotIncreasing {
+                previous: 1.0,
+                z: 1.0
+            })
+        );
     }
 
     #[test]
