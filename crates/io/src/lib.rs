@@ -10,3 +10,9 @@
 //! [`ContourStack`]: strata_core::ContourStack
 //! [`NamedMesh`]: strata_core::NamedMesh
 #![cfg_attr(not(test), warn(clippy::unwrap_used))]
+
+pub mod json;
+pub use json::{
+    ContoursRead, ReadError, ReadErrorKind, ReaderRepair, ReaderRepairKind, contours_to_json,
+    parse_contours_json, read_contours_json,
+};
