@@ -1,17 +1,56 @@
 //! `cargo xtask`: project automation. Run `cargo xtask help` for the list of tasks.
 
-fn main() {
-    let task = std::env::args().nth(1);
-    match task.as_deref() {
-        None | Some("help") => print_help(),
-        Some(other) => {
+mod fixtures;
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    match args.as_slice() {
+        [] | ["help"] => {
+            print_help();
+            ExitCode::SUCCESS
+        }
+        ["fixtures"] => match fixtures::write(&fixtures_dir()) {
+            Ok(count) => {
+                println!("wrote {count} files below {}", fixtures_dir().display());
+                ExitCode::SUCCESS
+            }
+            Err(error) => {
+                eprintln!("error: cannot write the fixtures: {error}");
+                ExitCode::FAILURE
+            }
+        },
+        ["fixtures", "--check"] => {
+            let stale = fixtures::stale(&fixtures_dir());
+            if stale.is_empty() {
+                println!("fixtures are up to date");
+                ExitCode::SUCCESS
+            } else {
+                for path in &stale {
+                    eprintln!("stale: fixtures/{}", path.display());
+                }
+                eprintln!("run `cargo xtask fixtures` to regenerate them");
+                ExitCode::FAILURE
+            }
+        }
+        other => {
             eprintln!("error: unknown task {other:?}\n");
             print_help();
-            std::process::exit(1);
+            ExitCode::FAILURE
         }
     }
 }
 
+/// The repository's `fixtures/` directory.
+fn fixtures_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../fixtures")
+}
+
 fn print_help() {
-    println!("cargo xtask <task>\n\ntasks:\n  help    this list");
+    println!(
+        "cargo xtask <task>\n\ntasks:\n  help                this list\n  fixtures            regenerate fixtures/*.json and fixtures/bad/ from xtask/src/fixtures.rs\n  fixtures --check    fail if the committed fixtures differ from what the generator makes"
+    );
 }

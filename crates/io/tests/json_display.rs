@@ -30,7 +30,8 @@ fn collinear_contour() {
 
 #[test]
 fn typo_in_a_field() {
-    let text = format!("{HEADER}        {{ \"z\": 0.0, \"contour\": [] }}\n      ]\n    }}\n  ]\n}}\n");
+    let text =
+        format!("{HEADER}        {{ \"z\": 0.0, \"contour\": [] }}\n      ]\n    }}\n  ]\n}}\n");
     insta::assert_snapshot!(message(&text));
 }
 
@@ -52,5 +53,7 @@ fn overflowing_coordinate() {
 
 #[test]
 fn not_a_strata_file() {
-    insta::assert_snapshot!(message("{\"type\": \"FeatureCollection\", \"features\": []}"));
+    insta::assert_snapshot!(message(
+        "{\"type\": \"FeatureCollection\", \"features\": []}"
+    ));
 }
