@@ -648,7 +648,12 @@ mod tests {
         // Tube with a lumen → one wall around two lumens → two tubes.
         assert_eq!(runs(&demo), [2, 3, 4]);
         for (name, stack) in good_fixtures() {
-            for ring in stack.objects.iter().flat_map(|o| &o.slices).flat_map(|s| &s.rings) {
+            for ring in stack
+                .objects
+                .iter()
+                .flat_map(|o| &o.slices)
+                .flat_map(|s| &s.rings)
+            {
                 let n = ring.points.len();
                 assert!(
                     name == "cube" || (20..=200).contains(&n),
@@ -680,12 +685,18 @@ mod tests {
             .windows(2)
             .map(|pair| {
                 let (lower, upper) = (edges(&pair[0].rings[0]), edges(&pair[1].rings[0]));
-                lower.iter().filter(|e| upper.binary_search(e).is_ok()).count()
+                lower
+                    .iter()
+                    .filter(|e| upper.binary_search(e).is_ok())
+                    .count()
             })
             .collect();
         // Near the poles the discs shrink fast; elsewhere neighbours share runs of pixel edges.
         let sharing = shared.iter().filter(|&&n| n >= 4).count();
-        assert!(sharing * 2 >= shared.len(), "shared edges per layer: {shared:?}");
+        assert!(
+            sharing * 2 >= shared.len(),
+            "shared edges per layer: {shared:?}"
+        );
     }
 
     #[test]

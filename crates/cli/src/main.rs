@@ -1,5 +1,113 @@
 //! The `strata` command line.
+//!
+//! Exit status: 0 when the command succeeded, 1 when the input (a file or the command line) is
+//! bad, 2 on an internal error (a bug) or when the output cannot be written.
 
-fn main() {
-    println!("strata {}", env!("CARGO_PKG_VERSION"));
+mod check;
+
+use std::io::Write;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Exit status for bad input.
+const EXIT_BAD_INPUT: u8 = 1;
+/// Exit status for internal errors and unwritable output.
+const EXIT_INTERNAL: u8 = 2;
+
+/// Closed, watertight 3D solids from stacks of parallel planar contours.
+#[derive(Parser)]
+#[command(
+    name = "strata",
+    version,
+    after_help = "Example:\n  strata check fixtures/y-branch.json    validate a contour stack and summarise it\n\nExit status: 0 ok, 1 bad input, 2 internal error."
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Validate a contour file and summarise it.
+    ///
+    /// Prints objects, slices, contours, vertices, bounding box, slice spacing, and what was
+    /// repaired or rejected.
+    Check(check::CheckArgs),
+    /// Panics on purpose, so that the tests can check how internal errors are reported.
+    #[cfg(debug_assertions)]
+    #[command(hide = true)]
+    DebugPanic,
+}
+
+/// Why a command did not succeed.
+pub enum Failure {
+    /// The input is bad; the message says where and what to do (exit status 1).
+    BadInput(String),
+    /// The output could not be written (exit status 2).
+    Output(std::io::Error),
+}
+
+impl From<std::io::Error> for Failure {
+    fn from(error: std::io::Error) -> Self {
+        Failure::Output(error)
+    }
+}
+
+fn run(cli: &Cli) -> Result<(), Failure> {
+    let stdout = std::io::stdout();
+    let mut out = stdout.lock();
+    match &cli.command {
+        Command::Check(args) => check::run(args, &mut out)?,
+        #[cfg(debug_assertions)]
+        Command::DebugPanic => panic!("debug-panic was asked to panic"),
+    }
+    out.flush()?;
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(error) => {
+            let _ = error.print();
+            // --help and --version are not errors; a bad command line is bad input.
+            return if error.use_stderr() {
+                ExitCode::from(EXIT_BAD_INPUT)
+            } else {
+                ExitCode::SUCCESS
+            };
+        }
+    };
+    std::panic::set_hook(Box::new(|info| {
+        let payload = info.payload();
+        let message = payload
+            .downcast_ref::<&str>()
+            .copied()
+            .or_else(|| payload.downcast_ref::<String>().map(String::as_str))
+            .unwrap_or("(no message)");
+        let place = info
+            .location()
+            .map(|l| format!(" at {}:{}", l.file(), l.line()))
+            .unwrap_or_default();
+        eprintln!(
+            "strata: internal error: {message}{place}\n\
+             This is a bug in strata, not a problem with your input. Please report it at {}/issues \
+             with the command line and, if you can, the input file.",
+            env!("CARGO_PKG_REPOSITORY")
+        );
+    }));
+    match std::panic::catch_unwind(|| run(&cli)) {
+        Ok(Ok(())) => ExitCode::SUCCESS,
+        Ok(Err(Failure::BadInput(message))) => {
+            eprintln!("{message}");
+            ExitCode::from(EXIT_BAD_INPUT)
+        }
+        Ok(Err(Failure::Output(error))) => {
+            eprintln!("strata: cannot write the output: {error}");
+            ExitCode::from(EXIT_INTERNAL)
+        }
+        // The panic hook has already said what happened.
+        Err(_) => ExitCode::from(EXIT_INTERNAL),
+    }
 }

@@ -28,7 +28,12 @@ fn every_fixture_reads() {
         let read = read_contours_json(&path).unwrap_or_else(|e| panic!("{e}"));
         read.stack.validate(&ValidationLimits::default()).unwrap();
         // The generator writes no closing points, so the reader has nothing to repair.
-        assert!(read.repairs.is_empty(), "{}: {:?}", path.display(), read.repairs);
+        assert!(
+            read.repairs.is_empty(),
+            "{}: {:?}",
+            path.display(),
+            read.repairs
+        );
         assert!(read.stack.vertex_count() > 0);
     }
 }
@@ -47,7 +52,13 @@ fn expected(stem: &str, kind: &ReadErrorKind) -> bool {
         "unknown-field" => matches!(kind, K::UnknownField { field, .. } if field == "contour"),
         "duplicate-field" => matches!(kind, K::DuplicateField { field: "z" }),
         "conflicting-fields" => matches!(kind, K::ConflictingFields { .. }),
-        "wrong-type" => matches!(kind, K::WrongType { field: Some("z"), .. }),
+        "wrong-type" => matches!(
+            kind,
+            K::WrongType {
+                field: Some("z"),
+                ..
+            }
+        ),
         "not-a-point" => matches!(kind, K::NotAPoint { .. }),
         "empty-name" => matches!(kind, K::EmptyObjectName),
         "no-objects" => matches!(kind, K::Invalid(P::NoObjects)),
@@ -70,9 +81,16 @@ fn every_bad_fixture_fails_with_its_class() {
     for path in bad {
         let stem = path.file_stem().unwrap().to_str().unwrap();
         let error = read_contours_json(&path).expect_err(stem);
-        assert!(expected(stem, &error.kind), "{stem}: {:?}\n{error}", error.kind);
+        assert!(
+            expected(stem, &error.kind),
+            "{stem}: {:?}\n{error}",
+            error.kind
+        );
         // The message names the file, and the README says what is wrong with it.
         assert!(error.to_string().starts_with(&path.display().to_string()));
-        assert!(readme.contains(&format!("`{stem}.json`")), "{stem} not in README");
+        assert!(
+            readme.contains(&format!("`{stem}.json`")),
+            "{stem} not in README"
+        );
     }
 }

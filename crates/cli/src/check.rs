@@ -1,0 +1,370 @@
+//! `strata check IN`: validate a contour file and summarise it.
+
+use std::io::{self, Write};
+use std::path::{Path, PathBuf};
+
+use strata::core::{ContourObject, ContourStack, Location};
+use strata::io::ReaderRepair;
+
+use crate::Failure;
+
+/// How many repairs are listed one by one unless `--all-repairs` is given.
+const REPAIRS_LISTED: usize = 10;
+
+/// Arguments of `strata check`.
+#[derive(clap::Args)]
+#[command(
+    after_help = "Example:\n  strata check fixtures/y-branch.json\n\nExit status: 0 the input is valid, 1 it is not (the message names the file, object,\nslice and contour, and says what to do), 2 internal error."
+)]
+pub struct CheckArgs {
+    /// The contour file (strata-contours/1 JSON; see docs/FORMATS.md).
+    pub input: PathBuf,
+    /// List every repair, not only the first ten.
+    #[arg(long)]
+    pub all_repairs: bool,
+}
+
+/// Reads `args.input`, and prints its summary and repairs to `out`.
+pub fn run(args: &CheckArgs, out: &mut impl Write) -> Result<(), Failure> {
+    let read = strata::io::read_contours_json(&args.input)
+        .map_err(|error| Failure::BadInput(format!("error: {error}")))?;
+    let summary = StackSummary::of(&read.stack);
+    // The reader's repairs for now; the facade's normalisation repairs (rings merged, spikes
+    // removed, rings that vanish under the even-odd rule) join this list once it reports them.
+    let notes: Vec<RepairNote> = read.repairs.iter().map(RepairNote::from).collect();
+    print_summary(out, &args.input, &summary)?;
+    let limit = if args.all_repairs {
+        usize::MAX
+    } else {
+        REPAIRS_LISTED
+    };
+    print_repairs(out, &notes, limit)?;
+    Ok(())
+}
+
+/// One line of the "repaired or rejected" report.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RepairNote {
+    /// The ring (or slice, or object) concerned.
+    pub location: Location,
+    /// Whether the ring was kept, repaired, or dropped.
+    pub outcome: Outcome,
+    /// What was done, in words.
+    pub what: String,
+}
+
+/// What became of a ring that needed attention.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Outcome {
+    /// The ring was changed and kept.
+    Repaired,
+    /// The ring was left out (for example, it encloses nothing under the even-odd rule).
+    // Not produced until the normalisation repairs are reported through the facade.
+    #[allow(dead_code)]
+    Rejected,
+}
+
+impl From<&ReaderRepair> for RepairNote {
+    fn from(repair: &ReaderRepair) -> Self {
+        RepairNote {
+            location: repair.location.clone(),
+            outcome: Outcome::Repaired,
+            what: repair.kind.to_string(),
+        }
+    }
+}
+
+/// Prints how many rings were repaired and rejected, then the first `limit` notes.
+pub fn print_repairs(out: &mut impl Write, notes: &[RepairNote], limit: usize) -> io::Result<()> {
+    let count = |outcome| notes.iter().filter(|n| n.outcome == outcome).count();
+    writeln!(
+        out,
+        "\n  rings repaired: {}, rejected: {}",
+        count(Outcome::Repaired),
+        count(Outcome::Rejected)
+    )?;
+    for note in notes.iter().take(limit) {
+        let verb = match note.outcome {
+            Outcome::Repaired => "repaired",
+            Outcome::Rejected => "rejected",
+        };
+        writeln!(out, "    {verb}: {}: {}", note.location, note.what)?;
+    }
+    if notes.len() > limit {
+        writeln!(
+            out,
+            "    ... and {} more (--all-repairs lists them all)",
+            notes.len() - limit
+        )?;
+    }
+    Ok(())
+}
+
+/// Minimum, median and maximum of the z gaps between neighbouring slices.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Spacing {
+    /// Smallest gap.
+    pub min: f64,
+    /// Median gap (the mean of the middle two for an even count).
+    pub median: f64,
+    /// Largest gap.
+    pub max: f64,
+}
+
+impl Spacing {
+    /// The spacing of `gaps`, or `None` when there are none (an object with one slice).
+    pub fn of(mut gaps: Vec<f64>) -> Option<Spacing> {
+        gaps.sort_by(f64::total_cmp);
+        let n = gaps.len();
+        let median = match n {
+            0 => return None,
+            _ if n % 2 == 1 => gaps[n / 2],
+            _ => (gaps[n / 2 - 1] + gaps[n / 2]) / 2.0,
+        };
+        Some(Spacing {
+            min: gaps[0],
+            median,
+            max: gaps[n - 1],
+        })
+    }
+}
+
+/// The numbers `strata check` prints for one object.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ObjectSummary {
+    /// The object's name.
+    pub name: String,
+    /// Number of slices.
+    pub slices: usize,
+    /// Number of contours over all slices.
+    pub contours: usize,
+    /// Number of contour vertices.
+    pub vertices: usize,
+    /// Lowest and highest slice z.
+    pub z_range: (f64, f64),
+    /// Gaps between neighbouring slices.
+    pub spacing: Option<Spacing>,
+}
+
+impl ObjectSummary {
+    fn of(object: &ContourObject) -> Self {
+        let zs: Vec<f64> = object.slices.iter().map(|s| s.z).collect();
+        ObjectSummary {
+            name: object.name.clone(),
+            slices: object.slices.len(),
+            contours: object.slices.iter().map(|s| s.rings.len()).sum(),
+            vertices: object.vertex_count(),
+            z_range: (
+                zs.first().copied().unwrap_or(0.0),
+                zs.last().copied().unwrap_or(0.0),
+            ),
+            spacing: Spacing::of(gaps(&zs)),
+        }
+    }
+}
+
+fn gaps(zs: &[f64]) -> Vec<f64> {
+    zs.windows(2).map(|pair| pair[1] - pair[0]).collect()
+}
+
+/// The numbers `strata check` prints for a stack.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StackSummary {
+    /// The file's length unit.
+    pub units: Option<String>,
+    /// Per object, in file order.
+    pub objects: Vec<ObjectSummary>,
+    /// Smallest and largest x, y, z over all vertices and slices.
+    pub bounds: Option<([f64; 3], [f64; 3])>,
+    /// Gaps between neighbouring slices, over all objects.
+    pub spacing: Option<Spacing>,
+}
+
+impl StackSummary {
+    /// Summarises a (valid) stack.
+    pub fn of(stack: &ContourStack) -> Self {
+        let mut bounds: Option<([f64; 3], [f64; 3])> = None;
+        let mut grow = |p: [f64; 3]| {
+            let (lo, hi) = bounds.get_or_insert((p, p));
+            for axis in 0..3 {
+                lo[axis] = lo[axis].min(p[axis]);
+                hi[axis] = hi[axis].max(p[axis]);
+            }
+        };
+        for slice in stack.objects.iter().flat_map(|o| &o.slices) {
+            if slice.rings.is_empty() {
+                continue;
+            }
+            for p in slice.rings.iter().flat_map(|r| &r.points) {
+                grow([p.x, p.y, slice.z]);
+            }
+        }
+        let all_gaps = stack
+            .objects
+            .iter()
+            .flat_map(|o| gaps(&o.slices.iter().map(|s| s.z).collect::<Vec<_>>()))
+            .collect();
+        StackSummary {
+            units: stack.units.clone(),
+            objects: stack.objects.iter().map(ObjectSummary::of).collect(),
+            bounds,
+            spacing: Spacing::of(all_gaps),
+        }
+    }
+}
+
+/// A length for people: at most three decimals, no trailing zeros, no `-0`.
+fn length(value: f64) -> String {
+    let text = format!("{value:.3}");
+    let text = text.trim_end_matches('0').trim_end_matches('.');
+    if text == "-0" {
+        "0".to_owned()
+    } else {
+        text.to_owned()
+    }
+}
+
+fn spacing_text(spacing: Option<Spacing>, unit: &str) -> String {
+    match spacing {
+        Some(s) => format!(
+            "min {}, median {}, max {}{unit}",
+            length(s.min),
+            length(s.median),
+            length(s.max)
+        ),
+        None => "- (one slice)".to_owned(),
+    }
+}
+
+/// Prints the summary table.
+pub fn print_summary(out: &mut impl Write, input: &Path, summary: &StackSummary) -> io::Result<()> {
+    let unit = summary
+        .units
+        .as_deref()
+        .map(|u| format!(" {u}"))
+        .unwrap_or_default();
+    let units = summary.units.as_deref().unwrap_or("not given");
+    writeln!(
+        out,
+        "{}: valid strata-contours/1 (units: {units})\n",
+        input.display()
+    )?;
+    let total = |f: fn(&ObjectSummary) -> usize| summary.objects.iter().map(f).sum::<usize>();
+    writeln!(out, "  objects        {}", summary.objects.len())?;
+    writeln!(out, "  slices         {}", total(|o| o.slices))?;
+    writeln!(out, "  contours       {}", total(|o| o.contours))?;
+    writeln!(out, "  vertices       {}", total(|o| o.vertices))?;
+    match summary.bounds {
+        Some((lo, hi)) => writeln!(
+            out,
+            "  bounding box   x {} to {}, y {} to {}, z {} to {}{unit}",
+            length(lo[0]),
+            length(hi[0]),
+            length(lo[1]),
+            length(hi[1]),
+            length(lo[2]),
+            length(hi[2])
+        )?,
+        None => writeln!(out, "  bounding box   - (no contours)")?,
+    }
+    writeln!(
+        out,
+        "  slice spacing  {}",
+        spacing_text(summary.spacing, &unit)
+    )?;
+
+    let unit_note = summary
+        .units
+        .as_deref()
+        .map(|u| format!(" ({u})"))
+        .unwrap_or_default();
+    let rows: Vec<[String; 6]> = summary
+        .objects
+        .iter()
+        .map(|o| {
+            [
+                o.name.clone(),
+                o.slices.to_string(),
+                o.contours.to_string(),
+                o.vertices.to_string(),
+                format!("{} to {}", length(o.z_range.0), length(o.z_range.1)),
+                spacing_text(o.spacing, ""),
+            ]
+        })
+        .collect();
+    let header = [
+        "object".to_owned(),
+        "slices".to_owned(),
+        "contours".to_owned(),
+        "vertices".to_owned(),
+        format!("z range{unit_note}"),
+        format!("slice spacing{unit_note}"),
+    ];
+    let mut widths = [0; 6];
+    for row in rows.iter().chain([&header]) {
+        for (width, cell) in widths.iter_mut().zip(row) {
+            *width = (*width).max(cell.chars().count());
+        }
+    }
+    writeln!(out)?;
+    for row in [&header].into_iter().chain(&rows) {
+        let [name, slices, contours, vertices, z, spacing] = row;
+        let [w0, w1, w2, w3, w4, _] = widths;
+        writeln!(
+            out,
+            "  {name:<w0$}  {slices:>w1$}  {contours:>w2$}  {vertices:>w3$}  {z:<w4$}  {spacing}"
+        )?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn spacing_statistics() {
+        assert_eq!(Spacing::of(vec![]), None);
+        assert_eq!(
+            Spacing::of(vec![3.0, 1.0, 2.0]),
+            Some(Spacing {
+                min: 1.0,
+                median: 2.0,
+                max: 3.0
+            })
+        );
+        assert_eq!(
+            Spacing::of(vec![4.0, 1.0, 2.0, 3.0]).map(|s| s.median),
+            Some(2.5)
+        );
+    }
+
+    #[test]
+    fn lengths_read_well() {
+        assert_eq!(length(2.0), "2");
+        assert_eq!(length(-0.0001), "0");
+        assert_eq!(length(1.25), "1.25");
+        assert_eq!(length(-11.71875), "-11.719");
+    }
+
+    #[test]
+    fn repairs_are_counted_and_listed_up_to_the_limit() {
+        let note = |i: usize| RepairNote {
+            location: Location::object(0, "a").with_slice(i, Some(i as f64)),
+            outcome: if i == 0 {
+                Outcome::Rejected
+            } else {
+                Outcome::Repaired
+            },
+            what: "something".into(),
+        };
+        let notes: Vec<RepairNote> = (0..4).map(note).collect();
+        let mut out = Vec::new();
+        print_repairs(&mut out, &notes, 2).unwrap();
+        let text = String::from_utf8(out).unwrap();
+        assert_eq!(
+            text,
+            "\n  rings repaired: 3, rejected: 1\n    rejected: object \"a\" (#0), slice 0 (z = 0): something\n    repaired: object \"a\" (#0), slice 1 (z = 1): something\n    ... and 2 more (--all-repairs lists them all)\n"
+        );
+    }
+}
