@@ -33,7 +33,10 @@ fn every_bad_fixture_is_documented() {
     for entry in std::fs::read_dir(bad).unwrap() {
         let name = entry.unwrap().file_name().into_string().unwrap();
         if name.ends_with(".json") {
-            assert!(doc.contains(&format!("`{name}`")), "{name} missing from FORMATS.md");
+            assert!(
+                doc.contains(&format!("`{name}`")),
+                "{name} missing from FORMATS.md"
+            );
         }
     }
 }
