@@ -1,0 +1,290 @@
+//! Step 1: one slice onto the grid, as a valid even-odd region, with every repair reported.
+
+use std::collections::BTreeSet;
+
+use i_overlay::core::edge_overlay::{EdgeOverlay, InputEdge};
+use i_overlay::core::fill_rule::FillRule;
+use i_overlay::core::overlay::ShapeType;
+use i_overlay::core::overlay_rule::OverlayRule;
+use strata_core::{Grid, NormalisedSlice, Repair, RepairKind, Slice};
+
+use crate::engine::{MAX_TAGGED_EDGES, Prov, simple_polygons};
+use crate::grid::{GridMap, IPoint, key};
+use crate::{OverlayError, OverlayOptions};
+
+/// Normalises one slice onto `grid` (step 1 of the pipeline).
+///
+/// Every point is snapped to the nearest grid point; consecutive points that land on the same grid
+/// point are merged and zero-width spikes (a vertex where the ring turns straight back) are removed;
+/// a ring left with fewer than three points vanishes. The remaining rings are overlaid with the
+/// even-odd rule, which resolves self-intersections, overlapping and touching rings and nesting
+/// (a ring inside a hole is an island), whatever the orientation in the file. Crossing points
+/// become new vertices (snapped to the grid); every other surviving input vertex is kept, including
+/// collinear ones. Outer rings come out counter-clockwise and holes clockwise, each ring simple;
+/// rings may touch each other at vertices.
+///
+/// Every change is reported in [`NormalisedSlice::repairs`], sorted by input ring.
+pub fn normalise_slice(
+    slice: &Slice,
+    grid: &Grid,
+    options: &OverlayOptions,
+) -> Result<NormalisedSlice, OverlayError> {
+    options.validate()?;
+    let map = GridMap::new(grid)?;
+    let mut repairs: BTreeSet<(usize, RepairKey)> = BTreeSet::new();
+    let mut report = |key: RepairKey| {
+        repairs.insert((key.ring(), key));
+    };
+
+    // Clean each ring on the grid.
+    let mut kept: Vec<(usize, Vec<IPoint>)> = Vec::new();
+    for (ring, r) in slice.rings.iter().enumerate() {
+        let mut points = Vec::with_capacity(r.points.len());
+        for (point, p) in r.points.iter().enumerate() {
+            if !p.is_finite() {
+                return Err(OverlayError::NonFinite {
+                    slice: None,
+                    z: slice.z,
+                    ring,
+                    point,
+                });
+            }
+            let q = map.snap(*p).ok_or(OverlayError::OutsideGrid {
+                z: slice.z,
+                ring,
+                point,
+            })?;
+            points.push(q);
+        }
+        let merged = merge_repeated(&mut points);
+        if merged > 0 {
+            report(RepairKey::Merged(ring, merged));
+        }
+        let spikes = remove_spikes(&mut points);
+        if spikes > 0 {
+            report(RepairKey::Spikes(ring, spikes));
+        }
+        if points.len() < 3 {
+            report(RepairKey::Vanished(ring));
+        } else {
+            kept.push((ring, points));
+        }
+    }
+
+    // The even-odd overlay of all rings; each edge is tagged with its index in `edge_ring`.
+    let total: usize = kept.iter().map(|(_, p)| p.len()).sum();
+    if total > MAX_TAGGED_EDGES {
+        return Err(OverlayError::TooManyEdges { edges: total });
+    }
+    let mut edge_ring: Vec<usize> = Vec::with_capacity(total);
+    let mut overlay = EdgeOverlay::<i32, Prov>::new(total);
+    for (ring, points) in &kept {
+        let n = points.len();
+        for i in 0..n {
+            let tag = edge_ring.len() as u32;
+            edge_ring.push(*ring);
+            overlay.add_edge(
+                InputEdge {
+                    a: points[i],
+                    b: points[(i + 1) % n],
+                    data: Prov::of(0, tag),
+                },
+                ShapeType::Subject,
+            );
+        }
+    }
+    let shapes = if total == 0 {
+        Vec::new()
+    } else {
+        overlay.build_vector_shapes(OverlayRule::Subject, FillRule::EvenOdd)
+    };
+    let records = overlay.into_data_store();
+    let polygons = simple_polygons(shapes, &|_| true)?;
+
+    // Which input ring each output edge came from, and the contacts between rings.
+    let ring_of = |prov: Prov| prov.tag(0).map(|(edge, _)| edge_ring[edge as usize]);
+    let mut surviving: BTreeSet<usize> = BTreeSet::new();
+    let mut rings = Vec::new();
+    for polygon in &polygons {
+        for ring in std::iter::once(&polygon.outer).chain(&polygon.holes) {
+            surviving.extend(ring.iter().filter_map(|e| ring_of(e.prov)));
+            rings.push(ring.iter().map(|e| map.position(e.a)).collect());
+        }
+    }
+    for (ring, _) in &kept {
+        if !surviving.contains(ring) {
+            report(RepairKey::Vanished(*ring));
+        }
+    }
+    let mut contacts: Vec<(u64, usize)> = kept
+        .iter()
+        .flat_map(|(ring, points)| points.iter().map(move |p| (key(*p), *ring)))
+        .collect();
+    contacts.extend(
+        records
+            .splits
+            .iter()
+            .filter_map(|s| ring_of(s.prov).map(|ring| (key(s.p), ring))),
+    );
+    contacts.sort_unstable();
+    let mut pairs: BTreeSet<(usize, usize)> = records
+        .merges
+        .iter()
+        .filter_map(|(a, b)| Some(ordered(ring_of(*a)?, ring_of(*b)?)))
+        .collect();
+    for group in contacts.chunk_by(|a, b| a.0 == b.0) {
+        for (i, a) in group.iter().enumerate() {
+            for b in &group[i + 1..] {
+                pairs.insert(ordered(a.1, b.1));
+            }
+        }
+    }
+    for (a, b) in pairs {
+        report(if a == b {
+            RepairKey::SelfIntersection(a)
+        } else {
+            RepairKey::Overlap(a, b)
+        });
+    }
+
+    Ok(NormalisedSlice {
+        z: slice.z,
+        rings,
+        repairs: repairs.into_iter().map(|(_, key)| key.into_repair()).collect(),
+    })
+}
+
+fn ordered(a: usize, b: usize) -> (usize, usize) {
+    (a.min(b), a.max(b))
+}
+
+/// A repair; repairs are reported sorted by ring, then in this order of kinds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+enum RepairKey {
+    Merged(usize, usize),
+    Spikes(usize, usize),
+    SelfIntersection(usize),
+    Overlap(usize, usize),
+    Vanished(usize),
+}
+
+impl RepairKey {
+    fn ring(self) -> usize {
+        match self {
+            RepairKey::Merged(r, _)
+            | RepairKey::Spikes(r, _)
+            | RepairKey::SelfIntersection(r)
+            | RepairKey::Overlap(r, _)
+            | RepairKey::Vanished(r) => r,
+        }
+    }
+
+    fn into_repair(self) -> Repair {
+        let kind = match self {
+            RepairKey::Merged(_, removed) => RepairKind::MergedRepeatedPoints { removed },
+            RepairKey::Spikes(_, removed) => RepairKind::RemovedSpikes { removed },
+            RepairKey::SelfIntersection(_) => RepairKind::ResolvedSelfIntersection,
+            RepairKey::Overlap(_, other) => RepairKind::ResolvedRingOverlap { other },
+            RepairKey::Vanished(_) => RepairKind::Vanished,
+        };
+        Repair {
+            ring: Some(self.ring()),
+            kind,
+        }
+    }
+}
+
+/// Removes consecutive equal points (also across the closing edge); returns how many.
+fn merge_repeated(points: &mut Vec<IPoint>) -> usize {
+    let before = points.len();
+    points.dedup();
+    while points.len() > 1 && points.first() == points.last() {
+        points.pop();
+    }
+    before - points.len()
+}
+
+/// True when `p` is the tip of a zero-width spike: `a → p → b` runs along one line and turns back.
+fn is_spike(a: IPoint, p: IPoint, b: IPoint) -> bool {
+    let (ux, uy) = (i128::from(p.x - a.x), i128::from(p.y - a.y));
+    let (vx, vy) = (i128::from(b.x - p.x), i128::from(b.y - p.y));
+    ux * vy - uy * vx == 0 && ux * vx + uy * vy < 0
+}
+
+/// Removes zero-width spikes, repeatedly (removing one can expose another, or make two points
+/// equal, which is merged too); returns how many points were removed. Linear time.
+fn remove_spikes(points: &mut Vec<IPoint>) -> usize {
+    let before = points.len();
+    let mut out: Vec<IPoint> = Vec::with_capacity(before);
+    for &p in points.iter() {
+        out.push(p);
+        loop {
+            let n = out.len();
+            if n >= 2 && out[n - 1] == out[n - 2] {
+                out.pop();
+            } else if n >= 3 && is_spike(out[n - 3], out[n - 2], out[n - 1]) {
+                out.remove(n - 2);
+            } else {
+                break;
+            }
+        }
+    }
+    // Close the ring: spikes may sit at the seam, at either end.
+    let mut start = 0;
+    loop {
+        let n = out.len() - start;
+        if n < 3 {
+            break;
+        }
+        let (first, second) = (out[start], out[start + 1]);
+        let (last, before_last) = (out[out.len() - 1], out[out.len() - 2]);
+        if last == first {
+            out.pop();
+        } else if is_spike(before_last, last, first) {
+            out.pop();
+        } else if is_spike(last, first, second) {
+            start += 1;
+        } else {
+            break;
+        }
+    }
+    out.drain(..start);
+    if out.len() < 3 {
+        out.clear();
+    }
+    *points = out;
+    before - points.len()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pts(p: &[[i32; 2]]) -> Vec<IPoint> {
+        p.iter().map(|q| IPoint::new(q[0], q[1])).collect()
+    }
+
+    #[test]
+    fn spikes_are_removed_also_at_the_seam() {
+        let mut ring = pts(&[[5, 0], [0, 0], [4, 0], [4, 4], [0, 4], [0, 0]]);
+        // (0,0) → (4,0) turns back from (5,0): the ring starts on a spike.
+        let removed = remove_spikes(&mut ring);
+        assert_eq!(ring, pts(&[[4, 0], [4, 4], [0, 4], [0, 0]]));
+        assert_eq!(removed, 2);
+
+        let mut collinear = pts(&[[0, 0], [1, 0], [2, 0], [2, 2], [0, 2]]);
+        assert_eq!(remove_spikes(&mut collinear), 0);
+        assert_eq!(collinear.len(), 5);
+
+        let mut flat = pts(&[[0, 0], [1, 1], [3, 3], [2, 2]]);
+        remove_spikes(&mut flat);
+        assert!(flat.is_empty());
+    }
+
+    #[test]
+    fn repeated_points_merge_across_the_seam() {
+        let mut ring = pts(&[[0, 0], [0, 0], [1, 0], [1, 1], [0, 0]]);
+        assert_eq!(merge_repeated(&mut ring), 2);
+        assert_eq!(ring, pts(&[[0, 0], [1, 0], [1, 1]]));
+    }
+}
