@@ -478,33 +478,33 @@ impl<'a> Context<'a> {
     }
 
     fn junction_fans(&self) -> Result<(), Violation> {
-        for (ids, colours) in self.rings.iter().zip(&self.ring_colours) {
-            let n = ids.len();
-            for i in 0..n {
-                if colours[(i + n - 1) % n] == colours[i] {
-                    continue;
+        // A wedge of the region at a boundary vertex v runs counter-clockwise from an outgoing
+        // boundary edge v → w to the next incoming one x → v. (At a pinch the two edges of a
+        // wedge need not be consecutive in a ring, so walk the triangles rather than the rings.)
+        for &(k, out_colour) in &self.boundary_edges {
+            let [v, w] = unkey(k);
+            let mut from = w;
+            let mut green = false;
+            let mut closed = false;
+            for _ in 0..=self.tri.triangles.len() {
+                let Some((_, x)) = self.triangle_on(v, from) else {
+                    break;
+                };
+                if self.colour(x) == VertexColour::Green {
+                    green = true;
                 }
-                let (v, next, prev) = (ids[i], ids[(i + 1) % n], ids[(i + n - 1) % n]);
-                // Walk the fan at v counter-clockwise from the outgoing boundary edge v → next to
-                // the incoming one prev → v, looking for an edge to a green vertex.
-                let mut from = next;
-                let mut found = false;
-                for _ in 0..=self.tri.triangles.len() {
-                    let Some((_, x)) = self.triangle_on(v, from) else {
-                        break;
-                    };
-                    if self.colour(x) == VertexColour::Green {
-                        found = true;
-                        break;
+                if let Some(in_colour) = self.boundary_colour(x, v) {
+                    closed = true;
+                    if in_colour != out_colour && !green {
+                        return Err(Violation::JunctionFan { vertex: v });
                     }
-                    if x == prev && self.boundary_colour(prev, v).is_some() {
-                        break;
-                    }
-                    from = x;
+                    break;
                 }
-                if !found {
-                    return Err(Violation::JunctionFan { vertex: v });
-                }
+                from = x;
+            }
+            if !closed {
+                // The fan does not close: the tiling check says why.
+                return Err(Violation::JunctionFan { vertex: v });
             }
         }
         Ok(())
@@ -558,9 +558,9 @@ pub fn constraint_3(
     Context::new(region, tri)?.constraint_3(rule)
 }
 
-/// At every boundary corner where a blue and a red boundary edge meet, some internal edge from
-/// the corner to a green vertex lies between the two (lift hangs the junction's vertical
-/// triangle on it).
+/// In every wedge of the region at a boundary vertex that is bounded by a blue and a red boundary
+/// edge, some internal edge from the vertex to a green vertex lies between the two (lift hangs
+/// the junction's vertical triangle on it).
 pub fn junction_fans(region: &ColouredPolygon, tri: &RegionTriangulation) -> Result<(), Violation> {
     Context::new(region, tri)?.junction_fans()
 }

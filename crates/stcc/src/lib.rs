@@ -34,15 +34,16 @@
 //!   a lobe of a pinched region, that is a single mixed triangle) gets a green point at its
 //!   incentre; the paper's steps add nothing there, yet lift needs a green vertex at its junction.
 //!
-//! **Junction guarantee** (what lift relies on): at every boundary corner where a blue and a red
-//! boundary edge of the region meet, T2 has an internal edge from the corner to a green vertex
-//! lying between the two boundary edges. If the corner's fan in T1 has two or more triangles, an
-//! internal T1 edge leaves the corner inside the fan and 2a puts a green midpoint on it; the half
-//! edge from the corner to that midpoint survives every later step (2b and 2c only add edges or
-//! split an edge at its midpoint, which again leaves a corner-to-green edge). If the fan is one
-//! triangle whose third edge is internal, that triangle is case (i) and its midpoint is joined to
-//! the corner. If the fan is one triangle of three boundary edges, it is the mixed single triangle
-//! and its incentre is joined to the corner. [`check::junction_fans`] verifies it.
+//! **Junction guarantee** (what lift relies on): in every wedge of the region at a boundary vertex
+//! that is bounded by a blue and a red boundary edge, T2 has an internal edge from the vertex to a
+//! green vertex inside the wedge. (A wedge runs counter-clockwise from an outgoing boundary edge to
+//! the next incoming one; at a pinch a vertex has several.) If the wedge holds two or more T1
+//! triangles, an internal T1 edge leaves the vertex inside it and 2a puts a green midpoint on it;
+//! the half edge from the vertex to that midpoint survives every later step (2b and 2c only add
+//! edges, or split an edge at its midpoint, which again leaves a vertex-to-green edge). If the
+//! wedge is one triangle whose third edge is internal, that triangle is case (i) and its midpoint
+//! is joined to the vertex. If the wedge is one triangle of three boundary edges, that triangle is
+//! mixed, so it gets the incentre, joined to the vertex. [`check::junction_fans`] verifies it.
 #![cfg_attr(not(test), warn(clippy::unwrap_used))]
 
 mod cdt;

@@ -1,4 +1,5 @@
-//! Hand-made coloured regions for the tests.
+//! Shared helpers of the integration tests.
+//! Hand-made coloured regions and canonical listings.
 #![allow(dead_code)]
 
 use strata_core::{
