@@ -47,8 +47,11 @@ pub fn pts(xy: &[(f64, f64)]) -> Vec<DVec2> {
     xy.iter().map(|&(x, y)| DVec2::new(x, y)).collect()
 }
 
-/// A region from its outer ring and holes, each as (points, colours).
-pub fn region(outer: (&[(f64, f64)], &[Colour]), holes: &[(&[(f64, f64)], &[Colour])]) -> ColouredPolygon {
+/// One ring given as its points and its edges' colours.
+pub type RingSpec<'a> = (&'a [(f64, f64)], &'a [Colour]);
+
+/// A region from its outer ring and holes.
+pub fn region(outer: RingSpec<'_>, holes: &[RingSpec<'_>]) -> ColouredPolygon {
     ColouredPolygon {
         outer: ring(0, &pts(outer.0), outer.1),
         holes: holes
