@@ -17,8 +17,8 @@ fn options(caps: Caps) -> Options {
 }
 
 fn build(path: &Path, caps: Caps) -> Reconstruction {
-    let read = strata::io::read_contours_json(path)
-        .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let read =
+        strata::io::read_contours_json(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     reconstruct(&read.stack, &options(caps)).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
@@ -82,7 +82,9 @@ fn topology_matches_the_shape() {
     };
     assert_eq!(genus("torus.json"), (1, Some(1)));
     assert_eq!(genus("y-branch.json"), (1, Some(0)));
-    assert_eq!(genus("nested-shells.json"), (2, Some(0)));
+    // A hollow ball with a ball inside its cavity: two solids, three closed surfaces (outside,
+    // cavity wall, inner ball).
+    assert_eq!(genus("nested-shells.json"), (3, Some(0)));
     assert_eq!(genus("sphere.json"), (1, Some(0)));
     assert_eq!(genus("annulus-tube.json"), (1, Some(1)));
 }
@@ -95,7 +97,11 @@ fn generated_stacks_meet_every_invariant() {
         .unwrap_or(500);
     for seed in 0..cases {
         let (stack, recipes) = generate::stack(seed, 1 + (seed % 3) as usize, 1);
-        let caps = if seed % 2 == 0 { Caps::Flat } else { Caps::Tent };
+        let caps = if seed % 2 == 0 {
+            Caps::Flat
+        } else {
+            Caps::Tent
+        };
         let result = reconstruct(&stack, &options(caps))
             .unwrap_or_else(|e| panic!("seed {seed} ({recipes:?}): {e}"));
         assert_invariants(&format!("seed {seed} ({recipes:?})"), &result);
@@ -139,6 +145,9 @@ fn the_mesh_is_identical_for_1_2_and_8_threads() {
                 mesh_hash(&reconstruct(&read.stack, &options).expect("reconstructs"))
             })
             .collect();
-        assert!(hashes.windows(2).all(|w| w[0] == w[1]), "{name}: {hashes:?}");
+        assert!(
+            hashes.windows(2).all(|w| w[0] == w[1]),
+            "{name}: {hashes:?}"
+        );
     }
 }

@@ -16,6 +16,34 @@ use strata::core::{DVec2, NormalisedSlice, SplitPoint, TriMesh};
 /// Relative tolerance of area comparisons (against the larger slice area of the layer).
 pub const AREA_TOLERANCE: f64 = 1e-9;
 
+/// geo's boolean operations snap every coordinate to an `i32` grid spanning the operands'
+/// bounding box, so the oracle itself is only accurate to about one such grid step times the
+/// perimeter. Comparisons allow `AREA_TOLERANCE` relative plus this many oracle grid steps times
+/// the two slices' perimeters.
+pub const ORACLE_GRID_STEPS: f64 = 2.0;
+
+fn perimeter(slice: &NormalisedSlice) -> f64 {
+    slice
+        .rings
+        .iter()
+        .map(|r| {
+            (0..r.len())
+                .map(|i| (r[(i + 1) % r.len()] - r[i]).length())
+                .sum::<f64>()
+        })
+        .sum()
+}
+
+fn extent(slices: [&NormalisedSlice; 2]) -> f64 {
+    let mut lo = DVec2::splat(f64::INFINITY);
+    let mut hi = DVec2::splat(f64::NEG_INFINITY);
+    for p in slices.iter().flat_map(|s| s.rings.iter().flatten()) {
+        lo = lo.min(*p);
+        hi = hi.max(*p);
+    }
+    (hi - lo).max_element().max(0.0)
+}
+
 /// What the checker measured, beside the violations.
 #[derive(Debug, Clone, Default)]
 pub struct Findings {
@@ -52,7 +80,10 @@ pub fn check_object(result: &ObjectReconstruction) -> Findings {
         v.push(format!("not watertight: {:?}", check.edges));
     }
     if check.degenerate_triangles > 0 {
-        v.push(format!("{} zero-area triangles", check.degenerate_triangles));
+        v.push(format!(
+            "{} zero-area triangles",
+            check.degenerate_triangles
+        ));
     }
     if check.volume <= 0.0 {
         v.push(format!("volume {} is not positive", check.volume));
@@ -65,9 +96,9 @@ pub fn check_object(result: &ObjectReconstruction) -> Findings {
         f.check = Some(check);
         return f;
     };
-    if check.non_manifold_vertices > 0 && !diag.slices.iter().any(touches_itself) {
+    if check.non_manifold_vertices > 0 {
         v.push(format!(
-            "{} non-manifold vertices although no slice touches itself",
+            "{} non-manifold vertices",
             check.non_manifold_vertices
         ));
     }
@@ -96,16 +127,6 @@ pub fn check_object(result: &ObjectReconstruction) -> Findings {
     f
 }
 
-/// True when some position occurs twice in a normalised slice (the region touches itself).
-fn touches_itself(slice: &NormalisedSlice) -> bool {
-    let mut seen = HashSet::new();
-    slice
-        .rings
-        .iter()
-        .flatten()
-        .any(|p| !seen.insert(key(*p, 0.0)))
-}
-
 /// Every normalised vertex is a mesh vertex at its slice's z, and every contour segment is a
 /// chain of mesh edges through its split points.
 fn contour_fidelity(
@@ -114,13 +135,18 @@ fn contour_fidelity(
     splits: &[Vec<SplitPoint>],
     v: &mut Vec<String>,
 ) {
-    let index: HashMap<(u64, u64, u64), u32> = mesh
-        .positions
-        .iter()
-        .enumerate()
-        .map(|(i, p)| (key(DVec2::new(p.x, p.y), p.z), i as u32))
+    // Where the input touches itself a position has several vertex copies (one per sheet).
+    let mut index: HashMap<(u64, u64, u64), Vec<u32>> = HashMap::new();
+    for (i, p) in mesh.positions.iter().enumerate() {
+        index
+            .entry(key(DVec2::new(p.x, p.y), p.z))
+            .or_default()
+            .push(i as u32);
+    }
+    let edges: HashSet<[u32; 2]> = checks::edge_uses(mesh)
+        .into_iter()
+        .map(|e| e.edge)
         .collect();
-    let edges: HashSet<[u32; 2]> = checks::edge_uses(mesh).into_iter().map(|e| e.edge).collect();
     for (s, slice) in slices.iter().enumerate() {
         let mut by_segment: HashMap<(u32, u32), Vec<DVec2>> = HashMap::new();
         for split in &splits[s] {
@@ -137,14 +163,24 @@ fn contour_fidelity(
                     .get(&(r as u32, i as u32))
                     .cloned()
                     .unwrap_or_default();
-                inner.sort_by(|p, q| (*p - a).length_squared().total_cmp(&(*q - a).length_squared()));
+                inner.sort_by(|p, q| {
+                    (*p - a)
+                        .length_squared()
+                        .total_cmp(&(*q - a).length_squared())
+                });
                 chain.extend(inner);
                 chain.push(b);
                 for w in chain.windows(2) {
-                    let ends = [index.get(&key(w[0], slice.z)), index.get(&key(w[1], slice.z))];
+                    let ends = [
+                        index.get(&key(w[0], slice.z)),
+                        index.get(&key(w[1], slice.z)),
+                    ];
                     match ends {
-                        [Some(&x), Some(&y)] => {
-                            if !edges.contains(&[x.min(y), x.max(y)]) {
+                        [Some(xs), Some(ys)] => {
+                            let joined = xs.iter().any(|&x| {
+                                ys.iter().any(|&y| edges.contains(&[x.min(y), x.max(y)]))
+                            });
+                            if !joined {
                                 v.push(format!(
                                     "slice {s} ring {r} segment {i}: contour piece {} – {} is not a mesh edge",
                                     w[0], w[1]
@@ -191,10 +227,18 @@ fn shadow_tiling(
     for t in 0..mesh.triangle_count() {
         let [a, b, c] = mesh.corners(t);
         let within = |z: f64| z >= lower.z && z <= upper.z;
-        if !(within(a.z) && within(b.z) && within(c.z)) || (a.z == b.z && b.z == c.z) {
+        if !(within(a.z) && within(b.z) && within(c.z)) {
             continue;
         }
         let area = (b - a).truncate().perp_dot((c - a).truncate()) / 2.0;
+        // A triangle lying in a slice plane belongs to this layer only when it is a flat roof of
+        // this layer: in the lower plane facing up (a falling region bounded by the lower slice
+        // alone), in the upper plane facing down. Caps and the neighbouring layers' flat roofs
+        // in those planes face the other way.
+        let in_plane = |z: f64| a.z == z && b.z == z && c.z == z;
+        if (in_plane(lower.z) && area < 0.0) || (in_plane(upper.z) && area > 0.0) {
+            continue;
+        }
         if area > 0.0 {
             up += area;
         } else {
@@ -204,9 +248,15 @@ fn shadow_tiling(
     let (pl, pu) = (slice_region(lower), slice_region(upper));
     let falling = pl.difference(&pu).unsigned_area();
     let rising = pu.difference(&pl).unsigned_area();
-    let scale = pl.unsigned_area().max(pu.unsigned_area()).max(f64::MIN_POSITIVE);
+    let scale = pl
+        .unsigned_area()
+        .max(pu.unsigned_area())
+        .max(f64::MIN_POSITIVE);
+    let oracle_step = extent([lower, upper]) * 2f64.powi(-31);
+    let slack = AREA_TOLERANCE * scale
+        + ORACLE_GRID_STEPS * oracle_step * (perimeter(lower) + perimeter(upper));
     for (what, got, want) in [("falling", up, falling), ("rising", down, rising)] {
-        if (got - want).abs() > AREA_TOLERANCE * scale {
+        if (got - want).abs() > slack {
             v.push(format!(
                 "layer {k}: {what} roof shadows cover {got}, geo says {want} (difference {:e} of the slice area)",
                 (got - want).abs() / scale

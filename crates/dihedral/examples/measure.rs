@@ -20,12 +20,19 @@ fn main() {
         "γ = {:.1}°, at most {} passes, contours {}\n",
         options.target_angle.to_degrees(),
         options.max_passes,
-        if options.lock_contours { "locked" } else { "unlocked" }
+        if options.lock_contours {
+            "locked"
+        } else {
+            "unlocked"
+        }
     );
     for (name, mesh) in samples::fixtures() {
         match measure(&mesh, &options) {
             Ok((report, _)) => {
-                println!("### {name} ({} triangles)\n\n{report}", mesh.triangles.len());
+                println!(
+                    "### {name} ({} triangles)\n\n{report}",
+                    mesh.triangles.len()
+                );
                 let per_pass: Vec<String> = report
                     .per_pass
                     .iter()

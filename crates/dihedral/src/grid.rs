@@ -30,9 +30,9 @@ impl Default for GridSizing {
 
 /// The axis-aligned bounding box of some points.
 pub fn bounding_box(points: &[DVec3]) -> (DVec3, DVec3) {
-    points
-        .iter()
-        .fold((points[0], points[0]), |(lo, hi), &p| (lo.min(p), hi.max(p)))
+    points.iter().fold((points[0], points[0]), |(lo, hi), &p| {
+        (lo.min(p), hi.max(p))
+    })
 }
 
 /// Closed boxes overlap. Pure comparisons of input coordinates: exact.

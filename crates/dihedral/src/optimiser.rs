@@ -6,9 +6,7 @@
 
 use std::cmp::Ordering;
 
-use strata_core::checks::{
-    collinear3, dihedral_between, edge_stats, edge_uses, signed_volume,
-};
+use strata_core::checks::{collinear3, dihedral_between, edge_stats, edge_uses, signed_volume};
 use strata_core::{DVec3, TriMesh, VertexClass};
 
 use crate::grid::{SpatialGrid, bounding_box, boxes_overlap};
@@ -141,10 +139,7 @@ impl<'m> Optimiser<'m> {
     /// The edge `i j` is locked: both ends on a contour at the same height, so it may be a
     /// contour edge (or a chord of a flat cap, which is flat and never selected anyway).
     fn locked(&self, i: u32, j: u32) -> bool {
-        let (ci, cj) = (
-            self.mesh.classes[i as usize],
-            self.mesh.classes[j as usize],
-        );
+        let (ci, cj) = (self.mesh.classes[i as usize], self.mesh.classes[j as usize]);
         self.options.lock_contours
             && ci.is_on_contour()
             && cj.is_on_contour()
@@ -241,7 +236,12 @@ impl<'m> Optimiser<'m> {
 
     /// Tries the schedule on the edge of half-edge `h`; applies and returns the first accepted
     /// candidate.
-    fn try_edge(&mut self, h: usize, grid: &mut SpatialGrid, stats: &mut PassStats) -> Option<Move> {
+    fn try_edge(
+        &mut self,
+        h: usize,
+        grid: &mut SpatialGrid,
+        stats: &mut PassStats,
+    ) -> Option<Move> {
         let site = self.site(h)?;
         let Site {
             t1,
@@ -324,7 +324,16 @@ impl<'m> Optimiser<'m> {
         grid: &SpatialGrid,
         neighbourhood: &mut Option<Option<Vec<u32>>>,
     ) -> Result<f64, Rejection> {
-        let Site { t1, t2, i, j, a, b, outer, .. } = *site;
+        let Site {
+            t1,
+            t2,
+            i,
+            j,
+            a,
+            b,
+            outer,
+            ..
+        } = *site;
         let p = |v: u32| self.mesh.positions[v as usize];
         let tet = [p(i), p(j), p(a), p(b)];
         if !strictly_inside_tetrahedron(pk, tet) {
@@ -362,7 +371,12 @@ impl<'m> Optimiser<'m> {
     /// The triangles whose bounding boxes meet the tetrahedron's, except the two being
     /// replaced; `None` when one of them is degenerate (the exact tests assume proper
     /// triangles, so such a neighbourhood is left alone).
-    fn neighbourhood(&mut self, tet: [DVec3; 4], skip: [usize; 2], grid: &SpatialGrid) -> Option<Vec<u32>> {
+    fn neighbourhood(
+        &mut self,
+        tet: [DVec3; 4],
+        skip: [usize; 2],
+        grid: &SpatialGrid,
+    ) -> Option<Vec<u32>> {
         let bbox = bounding_box(&tet);
         self.epoch = self.epoch.wrapping_add(1);
         if self.epoch == 0 {
@@ -499,9 +513,7 @@ fn build_twins(mesh: &TriMesh) -> Result<Vec<u32>, OptimiseError> {
     for e in edge_uses(mesh) {
         let [a, b] = e.edge;
         let pair = match e.uses.as_slice() {
-            &[(t, true), (u, false)] | &[(u, false), (t, true)] => {
-                slot(t, a, b).zip(slot(u, b, a))
-            }
+            &[(t, true), (u, false)] | &[(u, false), (t, true)] => slot(t, a, b).zip(slot(u, b, a)),
             _ => None,
         };
         let Some((x, y)) = pair else {

@@ -35,6 +35,7 @@
 mod assemble;
 mod fan;
 mod heights;
+mod sheets;
 mod walls;
 
 use std::f64::consts::PI;
@@ -47,6 +48,7 @@ use thiserror::Error;
 
 pub use assemble::MeshAssembler;
 pub use heights::GreenHeight;
+pub use sheets::{SheetSeparation, separate_sheets};
 
 /// Options of the lift stage.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

@@ -48,55 +48,73 @@ pub(crate) fn lift_walls(
         Some(ContourPoint::OnSegment(_)) => splits.contains(&bits(p)),
         None => false,
     };
-    for run in chain_runs(&overlay.walls)? {
-        let points: Vec<RunPoint> = run
-            .iter()
-            .map(|v| RunPoint {
-                vertex: *v,
-                on_lower: on(v.lower, &lower_splits, v.position),
-                on_upper: on(v.upper, &upper_splits, v.position),
-            })
-            .collect();
-        zip_run(builder, spec, lower_slice, upper_slice, &points)?;
+    let classify = |v: &BoundaryVertex| RunPoint {
+        vertex: *v,
+        on_lower: on(v.lower, &lower_splits, v.position),
+        on_upper: on(v.upper, &upper_splits, v.position),
+    };
+    for run in chain_runs(&overlay.walls, classify)? {
+        zip_run(builder, spec, lower_slice, upper_slice, &run)?;
     }
     Ok(())
 }
 
-/// Chains pieces into runs. A run is returned as its sequence of points; a closed run repeats
-/// its first point at the end.
-fn chain_runs(pieces: &[WallPiece]) -> Result<Vec<Vec<BoundaryVertex>>, LiftError> {
-    let mut by_start: HashMap<(u64, u64), usize> = HashMap::with_capacity(pieces.len());
+/// Chains pieces into runs from one common point (a point of both refined contours) to the next.
+/// Runs are only chained through points of one contour, where no two pieces can start (a point
+/// where the region touches itself is a vertex of both contours, hence common), so every run is
+/// simple; at common points runs simply end, which also handles pinches where several pieces
+/// meet.
+fn chain_runs(
+    pieces: &[WallPiece],
+    classify: impl Fn(&BoundaryVertex) -> RunPoint,
+) -> Result<Vec<Vec<RunPoint>>, LiftError> {
+    let is_common = |p: &RunPoint| p.on_lower && p.on_upper;
+    let mut by_start: HashMap<(u64, u64), usize> = HashMap::new();
     for (i, piece) in pieces.iter().enumerate() {
-        if by_start.insert(bits(piece.start.position), i).is_some() {
+        let start = classify(&piece.start);
+        if !is_common(&start) && by_start.insert(bits(piece.start.position), i).is_some() {
             return Err(LiftError::WallBranches {
                 x: piece.start.position.x,
                 y: piece.start.position.y,
             });
         }
     }
-    let ends: HashSet<(u64, u64)> = pieces.iter().map(|p| bits(p.end.position)).collect();
     let mut used = vec![false; pieces.len()];
     let mut runs = Vec::new();
-    // Open runs first, from pieces whose start is no piece's end; then what is left is closed.
-    let starts = (0..pieces.len())
-        .filter(|&i| !ends.contains(&bits(pieces[i].start.position)))
-        .chain(0..pieces.len())
-        .collect::<Vec<_>>();
-    for first in starts {
-        if used[first] {
+    for first in 0..pieces.len() {
+        let start = classify(&pieces[first].start);
+        if !is_common(&start) {
             continue;
         }
-        let mut run = vec![pieces[first].start];
+        let mut run = vec![start];
         let mut i = first;
         loop {
             used[i] = true;
-            run.push(pieces[i].end);
+            let end = classify(&pieces[i].end);
+            run.push(end);
+            if is_common(&end) {
+                break;
+            }
             match by_start.get(&bits(pieces[i].end.position)) {
                 Some(&next) if !used[next] => i = next,
-                _ => break,
+                _ => {
+                    return Err(LiftError::WallEndNotShared {
+                        x: pieces[i].end.position.x,
+                        y: pieces[i].end.position.y,
+                    });
+                }
             }
         }
         runs.push(run);
+    }
+    if let Some(i) = used.iter().position(|&u| !u) {
+        // A closed loop of pieces with no common point: the contours would coincide along a
+        // whole ring without sharing a single refined point, which cannot happen for rings
+        // with corners.
+        return Err(LiftError::WallEndNotShared {
+            x: pieces[i].start.position.x,
+            y: pieces[i].start.position.y,
+        });
     }
     Ok(runs)
 }
@@ -106,33 +124,11 @@ fn zip_run(
     spec: &LayerSpec,
     lower_slice: u32,
     upper_slice: u32,
-    points: &[RunPoint],
+    sequence: &[RunPoint],
 ) -> Result<(), LiftError> {
-    let closed = points.len() > 1
-        && bits(points[0].vertex.position) == bits(points[points.len() - 1].vertex.position);
-    let common: Vec<usize> = (0..points.len())
-        .filter(|&i| points[i].on_lower && points[i].on_upper)
-        .collect();
     let not_shared = |p: &RunPoint| LiftError::WallEndNotShared {
         x: p.vertex.position.x,
         y: p.vertex.position.y,
-    };
-    // Rotate a closed run to start at a common point; an open run must start and end at one.
-    let sequence: Vec<RunPoint> = if closed {
-        let &start = common.first().ok_or_else(|| not_shared(&points[0]))?;
-        let body = &points[..points.len() - 1];
-        (0..=body.len())
-            .map(|k| body[(start + k) % body.len()])
-            .collect()
-    } else {
-        let (first, last) = (&points[0], &points[points.len() - 1]);
-        if !(first.on_lower && first.on_upper) {
-            return Err(not_shared(first));
-        }
-        if !(last.on_lower && last.on_upper) {
-            return Err(not_shared(last));
-        }
-        points.to_vec()
     };
     // `on_lower` / `on_upper` are only true when the place on that contour is set, so the
     // `None` arm is unreachable; it reports the point rather than panicking.

@@ -139,7 +139,9 @@ fn ring_is_simple(ring: &[DVec2]) -> Result<(), String> {
     let mut seen = BTreeSet::new();
     for (i, p) in ring.iter().enumerate() {
         if !seen.insert(pos(*p)) {
-            return Err(format!("vertex {i} at {p} repeats an earlier vertex of its ring"));
+            return Err(format!(
+                "vertex {i} at {p} repeats an earlier vertex of its ring"
+            ));
         }
     }
     Ok(())
@@ -179,7 +181,11 @@ pub fn check_normalised_slice(slice: &NormalisedSlice) -> Result<(), String> {
         if ccw != (depth % 2 == 0) {
             return Err(format!(
                 "ring {r} runs {} at nesting depth {depth}",
-                if ccw { "counter-clockwise" } else { "clockwise" }
+                if ccw {
+                    "counter-clockwise"
+                } else {
+                    "clockwise"
+                }
             ));
         }
     }
@@ -223,7 +229,9 @@ fn chains(
         if segment.ring as usize >= slice.rings.len()
             || segment.segment as usize >= slice.rings[segment.ring as usize].len()
         {
-            return Err(format!("{name}: a piece names segment {segment:?}, which does not exist"));
+            return Err(format!(
+                "{name}: a piece names segment {segment:?}, which does not exist"
+            ));
         }
         if by_segment
             .entry(segment)
@@ -288,7 +296,9 @@ fn chains(
         }
     }
     if let Some(segment) = by_segment.keys().next() {
-        return Err(format!("{name}: pieces name segment {segment:?} twice over"));
+        return Err(format!(
+            "{name}: pieces name segment {segment:?} twice over"
+        ));
     }
     Ok(SliceChains { places, cuts })
 }
@@ -328,7 +338,10 @@ pub fn check_layer_overlay(
             for ring in polygon.rings() {
                 let n = ring.vertices.len();
                 for (i, e) in ring.edges.iter().enumerate() {
-                    let (a, b) = (ring.vertices[i].position, ring.vertices[(i + 1) % n].position);
+                    let (a, b) = (
+                        ring.vertices[i].position,
+                        ring.vertices[(i + 1) % n].position,
+                    );
                     let slot = e.colour.side() as usize;
                     // Along the contour exactly when the region lies inside that slice.
                     let along = (slot == 0) == (set == 0);
@@ -344,7 +357,10 @@ pub fn check_layer_overlay(
         pieces[1].push((wall.upper, a, b, PieceKind::Wall));
         for end in [&wall.start, &wall.end] {
             if end.lower.is_none() || end.upper.is_none() {
-                return Err(format!("wall end {} lacks a place on one contour", end.position));
+                return Err(format!(
+                    "wall end {} lacks a place on one contour",
+                    end.position
+                ));
             }
         }
     }
@@ -377,8 +393,10 @@ pub fn check_layer_overlay(
                 }
             }
         }
-        let given: Vec<(SegmentRef, DVec2)> =
-            splits[slot].iter().map(|s| (s.segment, s.position)).collect();
+        let given: Vec<(SegmentRef, DVec2)> = splits[slot]
+            .iter()
+            .map(|s| (s.segment, s.position))
+            .collect();
         if given != expected {
             return Err(format!(
                 "{} splits are not exactly the refined cut points in order: given {given:?}, cuts {expected:?}",
@@ -500,7 +518,9 @@ fn check_regions(overlay: &LayerOverlay) -> Result<(), String> {
     }
     // A piece shared with the solid on opposite sides bounds a falling and a rising region,
     // from opposite sides.
-    check_planar(&segs, &|s, t| s.label.0 != t.label.0 && s.a == t.b && s.b == t.a)
+    check_planar(&segs, &|s, t| {
+        s.label.0 != t.label.0 && s.a == t.b && s.b == t.a
+    })
 }
 
 fn check_polygon(polygon: &ColouredPolygon) -> Result<(), String> {
@@ -520,7 +540,11 @@ fn check_polygon(polygon: &ColouredPolygon) -> Result<(), String> {
             return Err(format!(
                 "ring {r} has signed area {} ({})",
                 area / 2.0,
-                if r == 0 { "outer rings run counter-clockwise" } else { "holes run clockwise" }
+                if r == 0 {
+                    "outer rings run counter-clockwise"
+                } else {
+                    "holes run clockwise"
+                }
             ));
         }
         rings.push(positions);

@@ -259,11 +259,7 @@ impl<'a> Prepared<'a> {
                 problem,
             };
             let SegmentRef { ring, segment } = split.segment;
-            let ring_len = self
-                .slice
-                .rings
-                .get(ring as usize)
-                .map_or(0, Vec::len);
+            let ring_len = self.slice.rings.get(ring as usize).map_or(0, Vec::len);
             if segment as usize >= ring_len {
                 return Err(invalid(SplitProblem::UnknownSegment));
             }
@@ -296,7 +292,11 @@ impl<'a> Prepared<'a> {
             self.segment_subedges.push(self.subedges.len() as u32);
             let mut a = self.points[s as usize];
             while let Some(&(_, p)) = extra.next_if(|(es, _)| *es == s) {
-                self.subedges.push(Subedge { a, b: p, segment: s });
+                self.subedges.push(Subedge {
+                    a,
+                    b: p,
+                    segment: s,
+                });
                 a = p;
             }
             let b = self.points[self.next(s) as usize];
@@ -337,7 +337,10 @@ impl<'a> Prepared<'a> {
     /// The vertex (first occurrence) at key `k`, if any.
     fn vertex_at(&self, k: u64) -> Option<u32> {
         let i = self.sorted.partition_point(|&(sk, _)| sk < k);
-        self.sorted.get(i).filter(|(sk, _)| *sk == k).map(|&(_, f)| f)
+        self.sorted
+            .get(i)
+            .filter(|(sk, _)| *sk == k)
+            .map(|&(_, f)| f)
     }
 
     fn vertex_point(&self, flat: u32) -> ContourPoint {
@@ -575,10 +578,7 @@ impl Table {
             let point = point_of_key(k);
             let mut places = [None, None];
             for (slot, side) in sides.iter().enumerate() {
-                let mut inside = group
-                    .iter()
-                    .filter(|c| c.1 as usize == slot)
-                    .map(|c| c.2);
+                let mut inside = group.iter().filter(|c| c.1 as usize == slot).map(|c| c.2);
                 let conflict = || OverlayError::SnapConflict {
                     side: side.side,
                     position: map.position(point),
@@ -676,9 +676,7 @@ impl Builder<'_> {
     /// Classifies the pieces the falling regions did not use: the rising edges (as directed
     /// edges with provenance) and the walls.
     #[allow(clippy::type_complexity)]
-    fn classify_rest(
-        &self,
-    ) -> Result<(Vec<(IPoint, IPoint, Prov)>, Vec<WallPiece>), OverlayError> {
+    fn classify_rest(&self) -> Result<(Vec<(IPoint, IPoint, Prov)>, Vec<WallPiece>), OverlayError> {
         let on_both = |p: IPoint| {
             self.table
                 .get(p)
@@ -692,9 +690,8 @@ impl Builder<'_> {
             (0..self.sides[slot].subedges.len() as u32).flat_map(move |t| {
                 (0..chains.pieces(t)).filter_map(move |i| {
                     let piece = chains.base(t) + i;
-                    (state[piece] == PieceState::Unused).then(|| {
-                        (t, piece, chains.point(t, i), chains.point(t, i + 1))
-                    })
+                    (state[piece] == PieceState::Unused)
+                        .then(|| (t, piece, chains.point(t, i), chains.point(t, i + 1)))
                 })
             })
         };
@@ -833,9 +830,10 @@ impl Builder<'_> {
             } else {
                 1 - prefer
             };
-            let (t, _) = this.prov.tag(slot).ok_or_else(|| {
-                OverlayError::Internal("an output edge has no provenance".into())
-            })?;
+            let (t, _) = this
+                .prov
+                .tag(slot)
+                .ok_or_else(|| OverlayError::Internal("an output edge has no provenance".into()))?;
             edges.push(BoundaryEdge {
                 colour: Colour::of_side(SIDES[slot]),
                 segment: self.segment_of(slot, t),

@@ -150,7 +150,10 @@ pub fn normalise_slice(
     Ok(NormalisedSlice {
         z: slice.z,
         rings,
-        repairs: repairs.into_iter().map(|(_, key)| key.into_repair()).collect(),
+        repairs: repairs
+            .into_iter()
+            .map(|(_, key)| key.into_repair())
+            .collect(),
     })
 }
 

@@ -163,7 +163,10 @@ fn boundary_edge_positions(region: &ColouredPolygon, mut k: usize) -> [DVec2; 2]
     for ring in region.rings() {
         let n = ring.vertices.len();
         if k < n {
-            return [ring.vertices[k].position, ring.vertices[(k + 1) % n].position];
+            return [
+                ring.vertices[k].position,
+                ring.vertices[(k + 1) % n].position,
+            ];
         }
         k -= n;
     }
@@ -286,9 +289,15 @@ pub(crate) fn build(region: &ColouredPolygon) -> Result<T1, StccError> {
         for i in 0..n {
             let a = ids[occurrence + i] as usize;
             let b = ids[occurrence + (i + 1) % n] as usize;
-            let edge = [ring.vertices[i].position, ring.vertices[(i + 1) % n].position];
+            let edge = [
+                ring.vertices[i].position,
+                ring.vertices[(i + 1) % n].position,
+            ];
             let handle = cdt
-                .get_edge_from_neighbors(FixedVertexHandle::from_index(a), FixedVertexHandle::from_index(b))
+                .get_edge_from_neighbors(
+                    FixedVertexHandle::from_index(a),
+                    FixedVertexHandle::from_index(b),
+                )
                 .filter(|e| e.as_undirected().is_constraint_edge())
                 .ok_or(StccError::VertexOnBoundaryEdge { edge })?;
             let d = handle.fix().index();

@@ -265,7 +265,9 @@ fn split_at_incentre(
 ) -> Result<(), StccError> {
     let [p, q, r] = tri.map(|v| b.position(v));
     let centre = incentre(p, q, r);
-    if orient2d(p, q, centre) <= 0.0 || orient2d(q, r, centre) <= 0.0 || orient2d(r, p, centre) <= 0.0
+    if orient2d(p, q, centre) <= 0.0
+        || orient2d(q, r, centre) <= 0.0
+        || orient2d(r, p, centre) <= 0.0
     {
         return Err(StccError::Precision { position: centre });
     }

@@ -73,7 +73,10 @@ impl Frame {
 fn number(x: f64, decimals: usize) -> String {
     let s = format!("{x:.decimals$}");
     // "-0.0" and "0.0" are the same number; write it one way.
-    if s.trim_start_matches('-').chars().all(|c| c == '0' || c == '.') {
+    if s.trim_start_matches('-')
+        .chars()
+        .all(|c| c == '0' || c == '.')
+    {
         s.trim_start_matches('-').to_owned()
     } else {
         s
@@ -96,7 +99,11 @@ fn render_panels(panels: &[(&str, &RegionTriangulation)], style: &SvgStyle) -> S
     let extent = (max - min).max(DVec2::splat(f64::MIN_POSITIVE));
     let scale = style.panel_width / extent.x.max(extent.y);
     let panel = DVec2::new(extent.x, extent.y) * scale + DVec2::splat(2.0 * style.margin);
-    let title_height = if panels.iter().any(|(t, _)| !t.is_empty()) { 20.0 } else { 0.0 };
+    let title_height = if panels.iter().any(|(t, _)| !t.is_empty()) {
+        20.0
+    } else {
+        0.0
+    };
     let d = style.decimals;
     let n = |x: f64| number(x, d);
 
@@ -120,11 +127,7 @@ fn render_panels(panels: &[(&str, &RegionTriangulation)], style: &SvgStyle) -> S
             offset_x: panel.x * k as f64,
             margin: style.margin,
         };
-        let _ = writeln!(
-            out,
-            r#"<g transform="translate(0 {})">"#,
-            n(title_height)
-        );
+        let _ = writeln!(out, r#"<g transform="translate(0 {})">"#, n(title_height));
         if !title.is_empty() {
             let _ = writeln!(
                 out,

@@ -37,7 +37,9 @@ pub use strata_lift as lift;
 pub use strata_overlay as overlay;
 pub use strata_stcc as stcc;
 
-use strata_core::{ContourError, ContourStack, NormalisedSlice, SplitPoint, TriMesh, ValidationLimits};
+use strata_core::{
+    ContourError, ContourStack, NormalisedSlice, SplitPoint, TriMesh, ValidationLimits,
+};
 use strata_lift::GreenHeight;
 
 /// How the first and last slice of an object (and of every branch that starts or ends) are closed.
@@ -140,13 +142,17 @@ pub enum StageError {
     #[error(transparent)]
     Optimise(#[from] strata_dihedral::OptimiseError),
     /// The split fixpoint did not settle.
-    #[error("neighbouring layers kept adding split points after {rounds} rounds; the contours have features finer than the overlay grid")]
+    #[error(
+        "neighbouring layers kept adding split points after {rounds} rounds; the contours have features finer than the overlay grid"
+    )]
     SplitsDidNotSettle {
         /// Rounds run.
         rounds: usize,
     },
     /// An object of one slice has no spacing to build tents from.
-    #[error("the object has a single slice and no other object gives a slice spacing, so it cannot be given a thickness")]
+    #[error(
+        "the object has a single slice and no other object gives a slice spacing, so it cannot be given a thickness"
+    )]
     NoThickness,
 }
 

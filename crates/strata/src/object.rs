@@ -81,7 +81,14 @@ pub(crate) fn reconstruct_object(
             patch
         })
         .collect::<StageResult<_>>()?;
-    let caps = build_caps(&slices, &grid, &splits, options, fallback_spacing, &lift_options)?;
+    let caps = build_caps(
+        &slices,
+        &grid,
+        &splits,
+        options,
+        fallback_spacing,
+        &lift_options,
+    )?;
     tick();
     tick();
     times.lift = started.elapsed().as_secs_f64();
@@ -94,6 +101,7 @@ pub(crate) fn reconstruct_object(
     }
     assembler.add(&caps[1]);
     let mut mesh = assembler.finish();
+    let sheets = strata_lift::separate_sheets(&mut mesh);
     times.assemble = started.elapsed().as_secs_f64();
 
     let optimiser = match &options.optimise {
@@ -138,6 +146,7 @@ pub(crate) fn reconstruct_object(
         &check,
         &caps,
         rounds,
+        sheets,
         repairs,
         optimiser,
         times,
@@ -293,9 +302,8 @@ fn build_caps(
         match caps {
             Caps::Flat => {
                 let empty = NormalisedSlice::default();
-                let overlay =
-                    overlay_layer(slice, &empty, grid, &splits[k], &[], &options.overlay)
-                        .map_err(|e| (place, e.into()))?;
+                let overlay = overlay_layer(slice, &empty, grid, &splits[k], &[], &options.overlay)
+                    .map_err(|e| (place, e.into()))?;
                 let regions = overlay
                     .falling
                     .iter()
@@ -327,15 +335,25 @@ fn build_caps(
                     z: empty_z,
                     ..NormalisedSlice::default()
                 };
-                let (lower, upper, lower_splits, upper_splits): (_, _, &[SplitPoint], &[SplitPoint]) =
-                    if top {
-                        (slice, &empty, &splits[k], &[])
-                    } else {
-                        (&empty, slice, &[], &splits[k])
-                    };
-                let overlay =
-                    overlay_layer(lower, upper, grid, lower_splits, upper_splits, &options.overlay)
-                        .map_err(|e| (place, e.into()))?;
+                let (lower, upper, lower_splits, upper_splits): (
+                    _,
+                    _,
+                    &[SplitPoint],
+                    &[SplitPoint],
+                ) = if top {
+                    (slice, &empty, &splits[k], &[])
+                } else {
+                    (&empty, slice, &[], &splits[k])
+                };
+                let overlay = overlay_layer(
+                    lower,
+                    upper,
+                    grid,
+                    lower_splits,
+                    upper_splits,
+                    &options.overlay,
+                )
+                .map_err(|e| (place, e.into()))?;
                 let layer = triangulate_layer(overlay, options).map_err(|e| (place, e))?;
                 let spec = LayerSpec {
                     z_lower: lower.z,

@@ -29,7 +29,13 @@ pub struct StageTimes {
 impl StageTimes {
     /// Sum of all stages.
     pub fn total(&self) -> f64 {
-        self.normalise + self.overlay + self.stcc + self.lift + self.assemble + self.optimise + self.check
+        self.normalise
+            + self.overlay
+            + self.stcc
+            + self.lift
+            + self.assemble
+            + self.optimise
+            + self.check
     }
 }
 
@@ -146,6 +152,11 @@ pub struct ObjectReport {
     pub steiner_points: usize,
     /// Overlay rounds until neighbouring layers agreed on split points.
     pub split_rounds: usize,
+    /// Vertex copies added where the input touches itself, so that each touching sheet is a
+    /// manifold of its own.
+    pub touching_vertices_split: usize,
+    /// Edges the input's touching made shared by more than two triangles before separation.
+    pub touching_edges: usize,
     /// Repairs made while normalising.
     pub repairs: Vec<RepairReport>,
     /// Per layer.
@@ -235,6 +246,7 @@ pub(crate) fn object_report(
     check: &MeshCheck,
     caps: &[LayerPatch; 2],
     split_rounds: usize,
+    sheets: strata_lift::SheetSeparation,
     repairs: Vec<RepairReport>,
     optimiser: Option<strata_dihedral::OptimiseReport>,
     times: StageTimes,
@@ -243,7 +255,10 @@ pub(crate) fn object_report(
     let roof_edges: usize = layers.iter().map(|l| l.roof_internal_edges).sum();
     let roof_sum: f64 = layers
         .iter()
-        .filter_map(|l| l.roof_mean_dihedral.map(|m| m * l.roof_internal_edges as f64))
+        .filter_map(|l| {
+            l.roof_mean_dihedral
+                .map(|m| m * l.roof_internal_edges as f64)
+        })
         .sum();
     let cap_steiner: usize = caps
         .iter()
@@ -276,6 +291,8 @@ pub(crate) fn object_report(
         roof_mean_dihedral: (roof_edges > 0).then(|| roof_sum / roof_edges as f64),
         steiner_points: layers.iter().map(|l| l.steiner_points).sum::<usize>() + cap_steiner,
         split_rounds,
+        touching_vertices_split: sheets.vertices_split,
+        touching_edges: sheets.shared_edges,
         repairs,
         layers,
         optimiser: optimiser.map(|o| OptimiserSummary {

@@ -141,7 +141,9 @@ pub fn check_areas(
     // falling − rising holds for any correct overlay.
     let identity = l.area() - u.area() - (ours_f - ours_r);
     if identity.abs() > 1e-9 * scale.max(f64::MIN_POSITIVE) {
-        return Err(format!("area(L) − area(U) ≠ falling − rising by {identity}"));
+        return Err(format!(
+            "area(L) − area(U) ≠ falling − rising by {identity}"
+        ));
     }
     Ok(())
 }

@@ -95,7 +95,10 @@ pub fn listing(tri: &RegionTriangulation) -> String {
                 Some(Colour::Red) => "R",
                 None => "-",
             });
-            format!("t {:>3} {:>3} {:>3}  {}{}{}", v[0], v[1], v[2], b[0], b[1], b[2])
+            format!(
+                "t {:>3} {:>3} {:>3}  {}{}{}",
+                v[0], v[1], v[2], b[0], b[1], b[2]
+            )
         })
         .collect();
     triangles.sort();

@@ -1,0 +1,326 @@
+//! Separating sheets that touch.
+//!
+//! Welding by identity joins everything that is the same contour point. Where the input touches
+//! itself (two blobs of one slice sharing a vertex, a ring pinched at a point), the solid touches
+//! itself too, and the welded mesh has an edge with four triangles (two solids meeting along a
+//! vertical edge) or a vertex with two fans. This pass makes the mesh a 2-manifold again without
+//! moving anything: around every edge with more than two triangles the triangles are paired
+//! across the solid (a triangle facing one way with the next one around the edge facing the
+//! other way), and every vertex whose triangles then form several fans gets one copy per fan.
+//! The copies sit at the same position: the surface still touches itself there, as the input
+//! does, but each sheet is closed and manifold on its own.
+
+use std::cmp::Ordering;
+use std::collections::HashMap;
+
+use glam::DVec3;
+use strata_core::TriMesh;
+use strata_core::checks::{edge_uses, non_manifold_vertices};
+
+/// What the pass changed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct SheetSeparation {
+    /// Edges that had more than two triangles.
+    pub shared_edges: usize,
+    /// Vertex copies added.
+    pub vertices_split: usize,
+    /// Edges whose triangles could not be paired (odd count or unbalanced orientation); left
+    /// as they are.
+    pub unpaired_edges: usize,
+}
+
+/// Pairs the triangles around every over-used edge and splits vertices into one copy per fan.
+pub fn separate_sheets(mesh: &mut TriMesh) -> SheetSeparation {
+    let mut result = SheetSeparation::default();
+    // partner[(t, slot)]: the triangle paired with t across its edge `slot` (corner slot →
+    // corner slot + 1), for over-used edges only.
+    let mut partner: HashMap<(u32, u8), u32> = HashMap::new();
+    let mut candidates: Vec<u32> = non_manifold_vertices(mesh);
+    for e in edge_uses(mesh) {
+        if e.uses.len() <= 2 {
+            continue;
+        }
+        result.shared_edges += 1;
+        candidates.extend_from_slice(&e.edge);
+        match pair_around_edge(mesh, e.edge, &e.uses) {
+            Some(pairs) => {
+                for (t1, t2) in pairs {
+                    partner.insert((t1, edge_slot(mesh, t1, e.edge)), t2);
+                    partner.insert((t2, edge_slot(mesh, t2, e.edge)), t1);
+                }
+            }
+            None => result.unpaired_edges += 1,
+        }
+    }
+    candidates.sort_unstable();
+    candidates.dedup();
+    if candidates.is_empty() {
+        return result;
+    }
+    let incident = incident_triangles(mesh);
+    for v in candidates {
+        result.vertices_split += split_vertex(mesh, &partner, v, &incident[v as usize]);
+    }
+    result
+}
+
+/// For every vertex, the triangles using it (as corner lists: triangle and corner index).
+fn incident_triangles(mesh: &TriMesh) -> Vec<Vec<(u32, u8)>> {
+    let mut out = vec![Vec::new(); mesh.positions.len()];
+    for (t, tri) in mesh.triangles.iter().enumerate() {
+        for (i, &v) in tri.iter().enumerate() {
+            out[v as usize].push((t as u32, i as u8));
+        }
+    }
+    out
+}
+
+/// Which edge slot (0, 1, 2) of triangle `t` is the undirected edge `edge`.
+fn edge_slot(mesh: &TriMesh, t: u32, edge: [u32; 2]) -> u8 {
+    let tri = mesh.triangles[t as usize];
+    (0..3u8)
+        .find(|&i| {
+            let (a, b) = (tri[i as usize], tri[(i as usize + 1) % 3]);
+            [a.min(b), a.max(b)] == edge
+        })
+        .unwrap_or(0)
+}
+
+/// Pairs the triangles around edge `a`–`b` so that each pair bounds one wedge of solid.
+///
+/// Around the edge's axis, a triangle traversing `a → b` has the solid just clockwise of it and
+/// one traversing `b → a` just counter-clockwise, so each `b → a` triangle pairs with the next
+/// triangle counter-clockwise, which must traverse `a → b`. Angles around the axis are compared
+/// with exact orientation predicates.
+fn pair_around_edge(
+    mesh: &TriMesh,
+    edge: [u32; 2],
+    uses: &[(u32, bool)],
+) -> Option<Vec<(u32, u32)>> {
+    let forward = uses.iter().filter(|u| u.1).count();
+    if uses.len() % 2 != 0 || forward * 2 != uses.len() {
+        return None;
+    }
+    let a = mesh.positions[edge[0] as usize];
+    let b = mesh.positions[edge[1] as usize];
+    let third = |t: u32| {
+        let tri = mesh.triangles[t as usize];
+        let v = tri
+            .iter()
+            .copied()
+            .find(|&v| v != edge[0] && v != edge[1])
+            .unwrap_or(tri[0]);
+        mesh.positions[v as usize]
+    };
+    let reference = third(uses[0].0);
+    let mut around: Vec<(u32, bool, DVec3)> = uses.iter().map(|&(t, f)| (t, f, third(t))).collect();
+    around.sort_by(|x, y| compare_around(a, b, reference, x.2, y.2).then(x.0.cmp(&y.0)));
+    let n = around.len();
+    // Rotate so that the sequence starts with a backward triangle, then it must alternate.
+    let start = around.iter().position(|x| !x.1)?;
+    let mut pairs = Vec::with_capacity(n / 2);
+    for k in (0..n).step_by(2) {
+        let (t1, f1, _) = around[(start + k) % n];
+        let (t2, f2, _) = around[(start + k + 1) % n];
+        if f1 || !f2 {
+            return None;
+        }
+        pairs.push((t1, t2));
+    }
+    Some(pairs)
+}
+
+fn orient3d(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> f64 {
+    let p = |v: DVec3| robust::Coord3D {
+        x: v.x,
+        y: v.y,
+        z: v.z,
+    };
+    robust::orient3d(p(a), p(b), p(c), p(d))
+}
+
+/// Counter-clockwise angular order around the axis `a → b` of the half-planes through `p` and
+/// `q`, starting from the half-plane through `reference`.
+fn compare_around(a: DVec3, b: DVec3, reference: DVec3, p: DVec3, q: DVec3) -> Ordering {
+    // Half 0: angles in [0, π) from the reference; half 1: [π, 2π). The sign of
+    // orient3d(a, b, reference, x) says on which side of the reference plane x lies; points in
+    // the plane are at 0 (same side as the reference) or π.
+    let half = |x: DVec3| {
+        let s = orient3d(a, b, reference, x);
+        if s == 0.0 {
+            // In the reference plane: at angle 0 when on the reference's side of the axis.
+            // Decide with a point off the plane: reference side ⇔ x and reference lie on the
+            // same side of the plane through the axis perpendicular to the reference plane.
+            let normal = (b - a).cross(reference - a);
+            let off = a + normal;
+            let r = orient3d(a, b, off, reference);
+            let t = orient3d(a, b, off, x);
+            if r.signum() == t.signum() {
+                (0u8, true)
+            } else {
+                (1u8, true)
+            }
+        } else if s < 0.0 {
+            (0u8, false)
+        } else {
+            (1u8, false)
+        }
+    };
+    let (hp, on_p) = half(p);
+    let (hq, on_q) = half(q);
+    if hp != hq {
+        return hp.cmp(&hq);
+    }
+    match (on_p, on_q) {
+        (true, true) => Ordering::Equal,
+        // On the boundary of the half: the start of its half comes first.
+        (true, false) => Ordering::Less,
+        (false, true) => Ordering::Greater,
+        (false, false) => {
+            let s = orient3d(a, b, p, q);
+            if s < 0.0 {
+                Ordering::Less
+            } else if s > 0.0 {
+                Ordering::Greater
+            } else {
+                Ordering::Equal
+            }
+        }
+    }
+}
+
+/// Splits one vertex into one copy per fan of its corners. Two triangles around `v` are in one
+/// fan when they share an edge through `v` and are each other's partner across it: the only
+/// other triangle on a manifold edge, the paired one on an over-used edge.
+fn split_vertex(
+    mesh: &mut TriMesh,
+    partner: &HashMap<(u32, u8), u32>,
+    v: u32,
+    corners: &[(u32, u8)],
+) -> usize {
+    let tris = &mesh.triangles;
+    // The far end of the edge in `slot` of triangle t.
+    let other_end = |t: u32, slot: u8| {
+        let tri = tris[t as usize];
+        let (a, b) = (tri[slot as usize], tri[(slot as usize + 1) % 3]);
+        if a == v { b } else { a }
+    };
+    let across = |t: u32, slot: u8| -> Option<usize> {
+        if let Some(&other) = partner.get(&(t, slot)) {
+            return corners.iter().position(|c| c.0 == other);
+        }
+        let w = other_end(t, slot);
+        let mut sharing = corners
+            .iter()
+            .enumerate()
+            .filter(|(_, c)| c.0 != t && tris[c.0 as usize].contains(&w));
+        match (sharing.next(), sharing.next()) {
+            (Some((j, _)), None) => Some(j),
+            _ => None,
+        }
+    };
+    let mut fan = vec![usize::MAX; corners.len()];
+    let mut fans = 0;
+    for seed in 0..corners.len() {
+        if fan[seed] != usize::MAX {
+            continue;
+        }
+        let mut stack = vec![seed];
+        fan[seed] = fans;
+        while let Some(i) = stack.pop() {
+            let (t, corner) = corners[i];
+            // The two edges of t through v: slot `corner` (v → next) and slot `corner + 2`.
+            for slot in [corner, (corner + 2) % 3] {
+                if let Some(j) = across(t, slot)
+                    && fan[j] == usize::MAX
+                {
+                    fan[j] = fans;
+                    stack.push(j);
+                }
+            }
+        }
+        fans += 1;
+    }
+    if fans <= 1 {
+        return 0;
+    }
+    let position = mesh.positions[v as usize];
+    let class = mesh.classes[v as usize];
+    let copies: Vec<u32> = (1..fans)
+        .map(|_| mesh.push_vertex(position, class))
+        .collect();
+    for (i, &(t, corner)) in corners.iter().enumerate() {
+        if fan[i] > 0 {
+            mesh.triangles[t as usize][corner as usize] = copies[fan[i] - 1];
+        }
+    }
+    fans - 1
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use strata_core::checks::{check_mesh, samples::cuboid};
+
+    /// Two unit cubes sharing the vertical edge x = y = 1, welded there.
+    fn cubes_sharing_an_edge() -> TriMesh {
+        let mut mesh = cuboid(DVec3::ZERO, DVec3::ONE);
+        let other = cuboid(DVec3::new(1.0, 1.0, 0.0), DVec3::new(2.0, 2.0, 1.0));
+        let offset = mesh.positions.len() as u32;
+        mesh.append(&other);
+        // Second cube's vertices 0 (1,1,0) and 4 (1,1,1) become the first cube's 3 and 7.
+        for t in mesh.triangles.iter_mut().skip(12) {
+            for v in t.iter_mut() {
+                if *v == offset {
+                    *v = 3;
+                } else if *v == offset + 4 {
+                    *v = 7;
+                }
+            }
+        }
+        mesh
+    }
+
+    #[test]
+    fn cubes_touching_along_an_edge_become_two_manifold_sheets() {
+        let mut mesh = cubes_sharing_an_edge();
+        let before = check_mesh(&mesh);
+        assert_eq!(before.edges.non_manifold, 1);
+        let result = separate_sheets(&mut mesh);
+        assert_eq!(result.shared_edges, 1);
+        assert_eq!(result.unpaired_edges, 0);
+        assert_eq!(result.vertices_split, 2);
+        let after = check_mesh(&mesh);
+        assert!(after.is_valid_solid(), "{after:?}");
+        assert_eq!(after.components, 2);
+        assert!((after.volume - 2.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_manifold_mesh_is_left_alone() {
+        let mut mesh = cuboid(DVec3::ZERO, DVec3::ONE);
+        let copy = mesh.clone();
+        assert_eq!(separate_sheets(&mut mesh), SheetSeparation::default());
+        assert_eq!(mesh, copy);
+    }
+
+    #[test]
+    fn cubes_touching_at_a_corner_get_separate_corners() {
+        let mut mesh = cuboid(DVec3::ZERO, DVec3::ONE);
+        let offset = mesh.positions.len() as u32;
+        mesh.append(&cuboid(DVec3::ONE, DVec3::splat(2.0)));
+        for t in mesh.triangles.iter_mut().skip(12) {
+            for v in t.iter_mut() {
+                if *v == offset {
+                    *v = 7;
+                }
+            }
+        }
+        assert_eq!(check_mesh(&mesh).non_manifold_vertices, 1);
+        let result = separate_sheets(&mut mesh);
+        assert_eq!(result.vertices_split, 1);
+        let after = check_mesh(&mesh);
+        assert_eq!(after.non_manifold_vertices, 0);
+        assert!(after.is_watertight());
+    }
+}
