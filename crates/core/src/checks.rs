@@ -23,37 +23,98 @@ pub struct EdgeUse {
     pub uses: Vec<(u32, bool)>,
 }
 
+/// Every half-edge of a mesh, sorted by undirected edge: the one pass every edge check shares.
+///
+/// Each record packs the undirected edge `(a, b)`, `a < b`, into a `u64` key and the triangle
+/// with the direction it traverses the edge into a `u32` (`triangle << 1 | forward`), so that
+/// building the table is one allocation and one sort.
+#[derive(Debug, Clone)]
+pub struct EdgeTable {
+    records: Vec<(u64, u32)>,
+}
+
+impl EdgeTable {
+    /// Builds the table. Triangles with a repeated vertex index contribute only their proper
+    /// edges.
+    ///
+    /// # Panics
+    /// When the mesh has 2^31 triangles or more.
+    pub fn new(mesh: &TriMesh) -> Self {
+        assert!(mesh.triangles.len() < 1 << 31, "EdgeTable holds < 2^31 triangles");
+        let mut records: Vec<(u64, u32)> = Vec::with_capacity(mesh.triangles.len() * 3);
+        for (t, tri) in mesh.triangles.iter().enumerate() {
+            let t = (t as u32) << 1;
+            for i in 0..3 {
+                let (a, b) = (tri[i], tri[(i + 1) % 3]);
+                if a == b {
+                    continue;
+                }
+                let (lo, hi, forward) = if a < b { (a, b, 1) } else { (b, a, 0) };
+                records.push(((u64::from(lo) << 32) | u64::from(hi), t | forward));
+            }
+        }
+        records.sort_unstable();
+        EdgeTable { records }
+    }
+
+    /// The edges in order, each with its uses as `(triangle, forward)` pairs.
+    pub fn edges(&self) -> impl Iterator<Item = (Edge, EdgeUses<'_>)> + '_ {
+        let records = &self.records;
+        let mut i = 0;
+        std::iter::from_fn(move || {
+            if i >= records.len() {
+                return None;
+            }
+            let key = records[i].0;
+            let start = i;
+            while i < records.len() && records[i].0 == key {
+                i += 1;
+            }
+            let edge = [(key >> 32) as u32, key as u32];
+            Some((edge, EdgeUses(&records[start..i])))
+        })
+    }
+}
+
+/// The uses of one edge in an [`EdgeTable`].
+#[derive(Debug, Clone, Copy)]
+pub struct EdgeUses<'a>(&'a [(u64, u32)]);
+
+impl EdgeUses<'_> {
+    /// How many triangles use the edge.
+    pub fn len(&self) -> usize {
+        self.0.len()
+    }
+
+    /// True when no triangle uses it (never, for edges the table yields).
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+
+    /// The `k`-th use: the triangle and whether it traverses the edge from the smaller index.
+    pub fn get(&self, k: usize) -> (u32, bool) {
+        let v = self.0[k].1;
+        (v >> 1, v & 1 == 1)
+    }
+
+    /// All uses.
+    pub fn iter(&self) -> impl Iterator<Item = (u32, bool)> + '_ {
+        self.0.iter().map(|&(_, v)| (v >> 1, v & 1 == 1))
+    }
+}
+
 /// Every undirected edge of `mesh` with the triangles using it, sorted by edge.
 ///
-/// Triangles with a repeated vertex index contribute only their proper edges.
+/// Triangles with a repeated vertex index contribute only their proper edges. Allocates one
+/// list per edge; hot paths iterate an [`EdgeTable`] instead.
 pub fn edge_uses(mesh: &TriMesh) -> Vec<EdgeUse> {
-    let mut directed: Vec<(Edge, u32, bool)> = Vec::with_capacity(mesh.triangles.len() * 3);
-    for (t, tri) in mesh.triangles.iter().enumerate() {
-        let t = t as u32;
-        for i in 0..3 {
-            let (a, b) = (tri[i], tri[(i + 1) % 3]);
-            if a == b {
-                continue;
-            }
-            if a < b {
-                directed.push(([a, b], t, true));
-            } else {
-                directed.push(([b, a], t, false));
-            }
-        }
-    }
-    directed.sort_unstable();
-    let mut out: Vec<EdgeUse> = Vec::new();
-    for (edge, t, forward) in directed {
-        match out.last_mut() {
-            Some(last) if last.edge == edge => last.uses.push((t, forward)),
-            _ => out.push(EdgeUse {
-                edge,
-                uses: vec![(t, forward)],
-            }),
-        }
-    }
-    out
+    EdgeTable::new(mesh)
+        .edges()
+        .map(|(edge, uses)| EdgeUse {
+            edge,
+            uses: uses.iter().collect(),
+        })
+        .collect()
 }
 
 /// Edge-level verdicts.
@@ -83,16 +144,17 @@ impl EdgeStats {
 
 /// Counts boundary, non-manifold and inconsistently oriented edges.
 pub fn edge_stats(mesh: &TriMesh) -> EdgeStats {
-    let uses = edge_uses(mesh);
-    let mut stats = EdgeStats {
-        edges: uses.len(),
-        ..EdgeStats::default()
-    };
-    for e in &uses {
-        match e.uses.len() {
+    edge_stats_of(&EdgeTable::new(mesh))
+}
+
+fn edge_stats_of(table: &EdgeTable) -> EdgeStats {
+    let mut stats = EdgeStats::default();
+    for (_, uses) in table.edges() {
+        stats.edges += 1;
+        match uses.len() {
             1 => stats.boundary += 1,
             2 => {
-                if e.uses[0].1 == e.uses[1].1 {
+                if uses.get(0).1 == uses.get(1).1 {
                     stats.inconsistent += 1;
                 }
             }
@@ -184,13 +246,17 @@ pub fn dihedral_between(mesh: &TriMesh, t1: usize, t2: usize) -> f64 {
 /// The dihedral angle of every edge used by exactly two consistently oriented triangles, sorted
 /// by edge.
 pub fn dihedral_angles(mesh: &TriMesh) -> Vec<EdgeDihedral> {
-    edge_uses(mesh)
-        .into_iter()
-        .filter(|e| e.uses.len() == 2 && e.uses[0].1 != e.uses[1].1)
-        .map(|e| {
-            let (t1, t2) = (e.uses[0].0, e.uses[1].0);
+    dihedral_angles_of(mesh, &EdgeTable::new(mesh))
+}
+
+fn dihedral_angles_of(mesh: &TriMesh, table: &EdgeTable) -> Vec<EdgeDihedral> {
+    table
+        .edges()
+        .filter(|(_, uses)| uses.len() == 2 && uses.get(0).1 != uses.get(1).1)
+        .map(|(edge, uses)| {
+            let (t1, t2) = (uses.get(0).0, uses.get(1).0);
             EdgeDihedral {
-                edge: e.edge,
+                edge,
                 triangles: [t1, t2],
                 angle: dihedral_between(mesh, t1 as usize, t2 as usize),
             }
@@ -220,7 +286,17 @@ pub fn non_manifold_vertices(mesh: &TriMesh) -> Vec<u32> {
             fill[v as usize] += 1;
         }
     }
+    fn find(parent: &mut [usize], mut i: usize) -> usize {
+        while parent[i] != i {
+            parent[i] = parent[parent[i]];
+            i = parent[i];
+        }
+        i
+    }
     let mut out = Vec::new();
+    // Buffers reused across vertices: this runs on every output mesh.
+    let mut others: Vec<(u32, usize)> = Vec::new();
+    let mut parent: Vec<usize> = Vec::new();
     for v in 0..n {
         let around = &incident[start[v]..start[v + 1]];
         if around.len() < 2 {
@@ -228,7 +304,7 @@ pub fn non_manifold_vertices(mesh: &TriMesh) -> Vec<u32> {
         }
         // Link edges: the two other vertices of each incident triangle. Fans are connected
         // components of triangles linked through shared "other" vertices.
-        let mut others: Vec<(u32, usize)> = Vec::with_capacity(around.len() * 2);
+        others.clear();
         for (i, &t) in around.iter().enumerate() {
             for &w in &mesh.triangles[t as usize] {
                 if w as usize != v {
@@ -237,14 +313,8 @@ pub fn non_manifold_vertices(mesh: &TriMesh) -> Vec<u32> {
             }
         }
         others.sort_unstable();
-        let mut parent: Vec<usize> = (0..around.len()).collect();
-        fn find(parent: &mut [usize], mut i: usize) -> usize {
-            while parent[i] != i {
-                parent[i] = parent[parent[i]];
-                i = parent[i];
-            }
-            i
-        }
+        parent.clear();
+        parent.extend(0..around.len());
         for pair in others.windows(2) {
             if pair[0].0 == pair[1].0 {
                 let (a, b) = (find(&mut parent, pair[0].1), find(&mut parent, pair[1].1));
@@ -297,7 +367,7 @@ pub fn euler_characteristic(mesh: &TriMesh) -> i64 {
         }
     }
     let v = used.iter().filter(|&&u| u).count() as i64;
-    let e = edge_uses(mesh).len() as i64;
+    let e = EdgeTable::new(mesh).edges().count() as i64;
     v - e + mesh.triangles.len() as i64
 }
 
@@ -358,18 +428,22 @@ pub fn check_mesh(mesh: &TriMesh) -> MeshCheck {
             used[v as usize] = true;
         }
     }
+    let table = EdgeTable::new(mesh);
+    let edges = edge_stats_of(&table);
+    let vertices_used = used.iter().filter(|&&u| u).count();
     MeshCheck {
         vertices: mesh.positions.len(),
         triangles: mesh.triangles.len(),
-        edges: edge_stats(mesh),
+        edges,
         non_manifold_vertices: non_manifold_vertices(mesh).len(),
         degenerate_triangles: degenerate_triangles(mesh).len(),
-        unused_vertices: used.iter().filter(|&&u| !u).count(),
+        unused_vertices: mesh.positions.len() - vertices_used,
         components: connected_components(mesh),
-        euler_characteristic: euler_characteristic(mesh),
+        euler_characteristic: vertices_used as i64 - edges.edges as i64
+            + mesh.triangles.len() as i64,
         volume: signed_volume(mesh),
         area: surface_area(mesh),
-        min_dihedral: dihedral_angles(mesh)
+        min_dihedral: dihedral_angles_of(mesh, &table)
             .iter()
             .map(|d| d.angle)
             .fold(PI, f64::min),

@@ -15,7 +15,7 @@ use std::collections::HashMap;
 
 use glam::DVec3;
 use strata_core::TriMesh;
-use strata_core::checks::{edge_uses, non_manifold_vertices};
+use strata_core::checks::{EdgeTable, non_manifold_vertices};
 
 /// What the pass changed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -36,17 +36,19 @@ pub fn separate_sheets(mesh: &mut TriMesh) -> SheetSeparation {
     // corner slot + 1), for over-used edges only.
     let mut partner: HashMap<(u32, u8), u32> = HashMap::new();
     let mut candidates: Vec<u32> = non_manifold_vertices(mesh);
-    for e in edge_uses(mesh) {
-        if e.uses.len() <= 2 {
+    let table = EdgeTable::new(mesh);
+    for (edge, uses) in table.edges() {
+        if uses.len() <= 2 {
             continue;
         }
         result.shared_edges += 1;
-        candidates.extend_from_slice(&e.edge);
-        match pair_around_edge(mesh, e.edge, &e.uses) {
+        candidates.extend_from_slice(&edge);
+        let uses: Vec<(u32, bool)> = uses.iter().collect();
+        match pair_around_edge(mesh, edge, &uses) {
             Some(pairs) => {
                 for (t1, t2) in pairs {
-                    partner.insert((t1, edge_slot(mesh, t1, e.edge)), t2);
-                    partner.insert((t2, edge_slot(mesh, t2, e.edge)), t1);
+                    partner.insert((t1, edge_slot(mesh, t1, edge)), t2);
+                    partner.insert((t2, edge_slot(mesh, t2, edge)), t1);
                 }
             }
             None => result.unpaired_edges += 1,
