@@ -10,3 +10,12 @@
 //! [`ContourStack`]: strata_core::ContourStack
 //! [`NamedMesh`]: strata_core::NamedMesh
 #![cfg_attr(not(test), warn(clippy::unwrap_used))]
+
+mod atomic;
+mod mesh;
+
+pub use atomic::{AtomicStep, AtomicWriteError, write_atomically};
+pub use mesh::{
+    MeshFormat, MeshProblem, UnknownMeshFormat, WriteError, WriteOptions, WriteSummary,
+    class_code, class_colour, class_from_code, class_word, write_meshes,
+};
