@@ -71,6 +71,12 @@ pub(super) fn plan(meshes: &[NamedMesh], options: &WriteOptions) -> Result<Plan,
         };
         origins.push(Some(origin));
         let (min, max) = local_bounds(mesh, origin);
+        if !min.iter().chain(&max).all(|x| x.is_finite()) {
+            return Err(format!(
+                "a coordinate of object {:?} (beyond the f32 range)",
+                named.name
+            ));
+        }
         let vertices = mesh.positions.len() as u64;
 
         let mut view = |root: &mut json::Root,

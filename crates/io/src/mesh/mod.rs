@@ -254,6 +254,18 @@ pub fn write_meshes(
         MeshFormat::Stl | MeshFormat::StlAscii if u32::try_from(triangles).is_err() => {
             return Err(too_large(format!("{triangles} triangles")));
         }
+        MeshFormat::Stl | MeshFormat::StlAscii => {
+            if let Some(name) = meshes
+                .iter()
+                .find(|m| m.mesh.positions.iter().any(|p| !p.as_vec3().is_finite()))
+            {
+                return Err(too_large(format!(
+                    "a coordinate of object {:?} (beyond the f32 range)",
+                    name.name
+                )));
+            }
+            None
+        }
         MeshFormat::Ply if u32::try_from(vertices).is_err() => {
             return Err(too_large(format!("{vertices} vertices")));
         }
