@@ -19,3 +19,14 @@ pub use mesh::{
     MeshFormat, MeshProblem, UnknownMeshFormat, WriteError, WriteOptions, WriteSummary,
     class_code, class_colour, class_from_code, class_word, write_meshes,
 };
+
+#[cfg(feature = "dicom")]
+mod dicom;
+mod sniff;
+
+#[cfg(feature = "dicom")]
+pub use dicom::{
+    DicomError, RoiSelection, RtstructRead, SkipReason, SkippedItem, parse_rtstruct,
+    read_rtstruct,
+};
+pub use sniff::{ContourFormat, SNIFF_BYTES, sniff_contour_format};

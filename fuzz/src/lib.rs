@@ -1,0 +1,25 @@
+//! The fuzz entry points: each feeds arbitrary bytes to one strata-io reader. A reader may
+//! return any error; it must never panic, hang or allocate without bound.
+
+/// The RTSTRUCT reader, on every ROI and on a selection by name.
+pub fn rtstruct(data: &[u8]) {
+    use strata_io::{RoiSelection, parse_rtstruct};
+    let _ = parse_rtstruct(data, "fuzz", &RoiSelection::All);
+    let _ = parse_rtstruct(data, "fuzz", &RoiSelection::Names(vec!["liver".into()]));
+    let _ = strata_io::sniff_contour_format(data);
+}
+
+/// The `strata-contours/1` JSON reader.
+#[cfg(feature = "json")]
+pub fn json(data: &[u8]) {
+    let _ = strata_io::parse_contours_json(data, "fuzz");
+    let _ = strata_io::sniff_contour_format(data);
+}
+
+/// Every target by name, for the replay harness.
+pub fn targets() -> Vec<(&'static str, fn(&[u8]))> {
+    let mut targets: Vec<(&'static str, fn(&[u8]))> = vec![("rtstruct", rtstruct)];
+    #[cfg(feature = "json")]
+    targets.push(("json", json));
+    targets
+}
