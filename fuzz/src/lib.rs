@@ -18,8 +18,12 @@ pub fn json(data: &[u8]) {
 
 /// Every target by name, for the replay harness.
 pub fn targets() -> Vec<(&'static str, fn(&[u8]))> {
-    let mut targets: Vec<(&'static str, fn(&[u8]))> = vec![("rtstruct", rtstruct)];
+    let targets: Vec<(&'static str, fn(&[u8]))> = vec![("rtstruct", rtstruct)];
     #[cfg(feature = "json")]
-    targets.push(("json", json));
+    let targets = {
+        let mut targets = targets;
+        targets.push(("json", json));
+        targets
+    };
     targets
 }

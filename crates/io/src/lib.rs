@@ -16,8 +16,8 @@ mod mesh;
 
 pub use atomic::{AtomicStep, AtomicWriteError, write_atomically};
 pub use mesh::{
-    MeshFormat, MeshProblem, UnknownMeshFormat, WriteError, WriteOptions, WriteSummary,
-    class_code, class_colour, class_from_code, class_word, write_meshes,
+    MeshFormat, MeshProblem, UnknownMeshFormat, WriteError, WriteOptions, WriteSummary, class_code,
+    class_colour, class_from_code, class_word, write_meshes,
 };
 
 #[cfg(feature = "dicom")]
@@ -26,7 +26,6 @@ mod sniff;
 
 #[cfg(feature = "dicom")]
 pub use dicom::{
-    DicomError, RoiSelection, RtstructRead, SkipReason, SkippedItem, parse_rtstruct,
-    read_rtstruct,
+    DicomError, RoiSelection, RtstructRead, SkipReason, SkippedItem, parse_rtstruct, read_rtstruct,
 };
 pub use sniff::{ContourFormat, SNIFF_BYTES, sniff_contour_format};

@@ -142,7 +142,10 @@ fn sample() -> InMemDicomObject {
         ],
         vec![
             roi_contours(7, heart),
-            roi_contours(99, vec![contour("CLOSED_PLANAR", &square(0.0, 0.0, 1.0, 0.0))]),
+            roi_contours(
+                99,
+                vec![contour("CLOSED_PLANAR", &square(0.0, 0.0, 1.0, 0.0))],
+            ),
             roi_contours(1, liver),
             roi_contours(3, vec![]),
         ],
@@ -160,7 +163,10 @@ fn skipped(roi: &str, contour: Option<usize>, reason: SkipReason) -> SkippedItem
 #[test]
 fn a_structure_set_becomes_one_object_per_roi_with_every_skip_reported() {
     let dir = tempfile::tempdir().unwrap();
-    for syntax in [uids::EXPLICIT_VR_LITTLE_ENDIAN, uids::IMPLICIT_VR_LITTLE_ENDIAN] {
+    for syntax in [
+        uids::EXPLICIT_VR_LITTLE_ENDIAN,
+        uids::IMPLICIT_VR_LITTLE_ENDIAN,
+    ] {
         let path = save(dir.path(), "rs.dcm", sample(), syntax);
         let read = read_rtstruct(&path, &RoiSelection::All).unwrap();
         let stack = &read.stack;
@@ -173,7 +179,11 @@ fn a_structure_set_becomes_one_object_per_roi_with_every_skip_reported() {
         assert_eq!(zs, [-2.5, 0.0, 2.5]);
         let rings: Vec<usize> = liver.slices.iter().map(|s| s.rings.len()).collect();
         assert_eq!(rings, [1, 1, 2], "\"2.5\" and \"2.50\" are one plane");
-        assert_eq!(liver.slices[1].rings[0].points.len(), 4, "closing point dropped");
+        assert_eq!(
+            liver.slices[1].rings[0].points.len(),
+            4,
+            "closing point dropped"
+        );
         assert_eq!(
             liver.slices[2].rings[1].points[1],
             strata_core::DVec2::new(23.0, 20.0)
@@ -188,8 +198,16 @@ fn a_structure_set_becomes_one_object_per_roi_with_every_skip_reported() {
             [
                 skipped("ROI 99", None, SkipReason::UndefinedRoi(99)),
                 skipped("empty", None, SkipReason::EmptyRoi),
-                skipped("heart", Some(0), SkipReason::NotClosedPlanar("POINT".into())),
-                skipped("heart", Some(2), SkipReason::NotClosedPlanar("OPEN_PLANAR".into())),
+                skipped(
+                    "heart",
+                    Some(0),
+                    SkipReason::NotClosedPlanar("POINT".into())
+                ),
+                skipped(
+                    "heart",
+                    Some(2),
+                    SkipReason::NotClosedPlanar("OPEN_PLANAR".into())
+                ),
                 skipped(
                     "heart",
                     Some(3),
@@ -210,11 +228,20 @@ fn a_structure_set_becomes_one_object_per_roi_with_every_skip_reported() {
 #[test]
 fn roi_selection_picks_by_name_and_lists_the_names_on_a_miss() {
     let dir = tempfile::tempdir().unwrap();
-    let path = save(dir.path(), "rs.dcm", sample(), uids::EXPLICIT_VR_LITTLE_ENDIAN);
+    let path = save(
+        dir.path(),
+        "rs.dcm",
+        sample(),
+        uids::EXPLICIT_VR_LITTLE_ENDIAN,
+    );
     let read = read_rtstruct(&path, &RoiSelection::Names(vec!["heart".into()])).unwrap();
     let names: Vec<&str> = read.stack.objects.iter().map(|o| o.name.as_str()).collect();
     assert_eq!(names, ["heart"]);
-    assert!(read.skipped.iter().all(|s| s.roi == "heart" || s.roi == "ROI 99"));
+    assert!(
+        read.skipped
+            .iter()
+            .all(|s| s.roi == "heart" || s.roi == "ROI 99")
+    );
 
     let err = read_rtstruct(
         &path,
@@ -278,7 +305,9 @@ fn malformed_structure_sets_are_errors_that_say_where() {
                 contour("CLOSED_PLANAR", &square(0.0, 0.0, 1.0, 0.0)),
                 contour_raw(
                     "CLOSED_PLANAR",
-                    ["0", "0", "0", "1", "0", "0", "1"].map(String::from).to_vec(),
+                    ["0", "0", "0", "1", "0", "0", "1"]
+                        .map(String::from)
+                        .to_vec(),
                     None,
                 ),
             ],
@@ -286,7 +315,10 @@ fn malformed_structure_sets_are_errors_that_say_where() {
     );
     let message = malformed_message(read_error(dir.path(), odd));
     assert!(message.contains("ROI \"liver\" contour 1"), "{message}");
-    assert!(message.contains("7 numbers, not a multiple of 3"), "{message}");
+    assert!(
+        message.contains("7 numbers, not a multiple of 3"),
+        "{message}"
+    );
 
     let miscounted = structure_set(
         vec![roi_definition(1, "liver")],
@@ -376,7 +408,12 @@ fn other_dicom_files_and_other_bytes_are_refused() {
 #[test]
 fn a_truncated_file_is_an_error_at_every_length() {
     let dir = tempfile::tempdir().unwrap();
-    let path = save(dir.path(), "rs.dcm", sample(), uids::EXPLICIT_VR_LITTLE_ENDIAN);
+    let path = save(
+        dir.path(),
+        "rs.dcm",
+        sample(),
+        uids::EXPLICIT_VR_LITTLE_ENDIAN,
+    );
     let bytes = std::fs::read(&path).unwrap();
     // Every cut point shorter than the whole file: the reader must fail cleanly or (when the cut
     // falls between complete elements) read a consistent prefix, and never panic.
@@ -394,7 +431,12 @@ fn a_truncated_file_is_an_error_at_every_length() {
 /// A valid file to mutate: small, so that mutations hit structure rather than coordinates.
 fn seed_bytes() -> Vec<u8> {
     let dir = tempfile::tempdir().unwrap();
-    let path = save(dir.path(), "seed.dcm", sample(), uids::EXPLICIT_VR_LITTLE_ENDIAN);
+    let path = save(
+        dir.path(),
+        "seed.dcm",
+        sample(),
+        uids::EXPLICIT_VR_LITTLE_ENDIAN,
+    );
     std::fs::read(path).unwrap()
 }
 
@@ -442,7 +484,6 @@ proptest! {
 thread_local! {
     static SEED: Vec<u8> = seed_bytes();
 }
-
 
 /// Inputs fuzzing found (fuzz/regressions/rtstruct/, see the README there): each must be
 /// refused with an error, promptly and without a large allocation.

@@ -29,7 +29,10 @@ fn sample_meshes() -> Vec<NamedMesh> {
     for (i, class) in ring.classes.iter_mut().enumerate() {
         *class = CLASSES[(i / 5) % 4];
     }
-    let mut odd = cuboid(DVec3::new(-0.0, 1e-300, -1.0 / 3.0), DVec3::new(0.1, 0.2, 0.3));
+    let mut odd = cuboid(
+        DVec3::new(-0.0, 1e-300, -1.0 / 3.0),
+        DVec3::new(0.1, 0.2, 0.3),
+    );
     odd.classes[3] = VertexClass::Split;
     vec![
         NamedMesh {
@@ -72,7 +75,10 @@ fn write_with(
     assert_eq!(summary.objects, meshes.len());
     assert_eq!(
         summary.triangles,
-        meshes.iter().map(|m| m.mesh.triangle_count()).sum::<usize>()
+        meshes
+            .iter()
+            .map(|m| m.mesh.triangle_count())
+            .sum::<usize>()
     );
     (path, bytes)
 }
@@ -135,10 +141,8 @@ fn obj_round_trips_bit_exactly_with_names_and_classes() {
         );
     }
     let text = String::from_utf8(bytes).unwrap();
-    let all_classes: Vec<VertexClass> = meshes
-        .iter()
-        .flat_map(|m| m.mesh.classes.clone())
-        .collect();
+    let all_classes: Vec<VertexClass> =
+        meshes.iter().flat_map(|m| m.mesh.classes.clone()).collect();
     assert_eq!(obj_classes(&text), all_classes);
     // Faces use global 1-based indices: the second object's first face starts after the 8
     // vertices of the first.
@@ -331,7 +335,11 @@ fn assert_facets_match(facets: &[Facet], all: &TriMesh) {
         let expected = all.corners(t);
         for (read, want) in corners.iter().zip(expected) {
             // Exactly one f32 rounding of each coordinate.
-            let want = [f32_rounded(want.x), f32_rounded(want.y), f32_rounded(want.z)];
+            let want = [
+                f32_rounded(want.x),
+                f32_rounded(want.y),
+                f32_rounded(want.z),
+            ];
             assert_eq!(read.map(f64::from), want);
         }
         let [a, b, c] = expected;
@@ -446,20 +454,32 @@ fn validate_glb(bytes: &[u8]) -> (json::Root, Vec<u8>) {
     };
 
     assert_eq!(root.asset.version, "2.0");
-    assert!(root.asset.generator.as_deref().unwrap().starts_with("strata-io"));
+    assert!(
+        root.asset
+            .generator
+            .as_deref()
+            .unwrap()
+            .starts_with("strata-io")
+    );
     match root.buffers.as_slice() {
         [] => assert!(bin.is_empty()),
         [buffer] => {
             assert!(buffer.uri.is_none());
             let length = buffer.byte_length.0 as usize;
-            assert!(length <= bin.len() && bin.len() - length < 4, "buffer byteLength");
+            assert!(
+                length <= bin.len() && bin.len() - length < 4,
+                "buffer byteLength"
+            );
         }
         more => panic!("{} buffers", more.len()),
     }
     for view in &root.buffer_views {
         let offset = view.byte_offset.map_or(0, |o| o.0) as usize;
         assert_eq!(offset % 4, 0, "bufferView alignment");
-        assert!(offset + view.byte_length.0 as usize <= bin.len(), "bufferView bounds");
+        assert!(
+            offset + view.byte_length.0 as usize <= bin.len(),
+            "bufferView bounds"
+        );
         if let Some(stride) = view.byte_stride {
             assert!(stride.0 % 4 == 0 && (4..=252).contains(&stride.0));
         }
@@ -493,7 +513,9 @@ fn validate_glb(bytes: &[u8]) -> (json::Root, Vec<u8>) {
                 assert_eq!(other_accessor.count.0 as usize, vertices);
                 // Vertex attributes: elements start on 4-byte boundaries.
                 let view = &root.buffer_views[other_accessor.buffer_view.unwrap().value()];
-                let stride = view.byte_stride.map_or(element_bytes(other_accessor), |s| s.0);
+                let stride = view
+                    .byte_stride
+                    .map_or(element_bytes(other_accessor), |s| s.0);
                 assert_eq!(stride % 4, 0, "vertex attribute stride");
                 assert_eq!(
                     view.target,
@@ -611,7 +633,10 @@ fn read_glb(bytes: &[u8]) -> Vec<GlbObject> {
                 name,
                 translation,
                 local,
-                triangles: indices.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect(),
+                triangles: indices
+                    .chunks_exact(3)
+                    .map(|t| [t[0], t[1], t[2]])
+                    .collect(),
                 colours,
                 classes,
             }
@@ -810,7 +835,10 @@ fn coordinates_beyond_f32_are_refused_by_f32_formats_only() {
     }];
     for format in [MeshFormat::Glb, MeshFormat::Stl, MeshFormat::StlAscii] {
         let err = write_meshes(&dir.path().join("h.x"), &huge, format, &quick()).unwrap_err();
-        assert!(matches!(err, WriteError::TooLarge { .. }), "{format}: {err}");
+        assert!(
+            matches!(err, WriteError::TooLarge { .. }),
+            "{format}: {err}"
+        );
     }
     assert_eq!(files_in(dir.path()), Vec::<String>::new());
     for format in [MeshFormat::Obj, MeshFormat::Ply] {

@@ -358,7 +358,8 @@ impl Reader<'_> {
             .enumerate()
             .map(|(index, item)| {
                 let place = format!("Structure Set ROI Sequence item {index}");
-                let number = self.integer(item, tags::ROI_NUMBER, "ROI Number (3006,0022)", &place)?;
+                let number =
+                    self.integer(item, tags::ROI_NUMBER, "ROI Number (3006,0022)", &place)?;
                 let name = self
                     .optional_text(item, tags::ROI_NAME)
                     .filter(|n| !n.is_empty())
@@ -460,7 +461,10 @@ impl Reader<'_> {
             .ok_or_else(|| self.malformed(place, "the Contour Data (3006,0050) is missing"))?
             .to_multi_float64()
             .map_err(|e| {
-                self.malformed(place, format!("the Contour Data (3006,0050) is not numeric ({e})"))
+                self.malformed(
+                    place,
+                    format!("the Contour Data (3006,0050) is not numeric ({e})"),
+                )
             })?;
         if data.len() % 3 != 0 {
             return Err(self.malformed(
@@ -573,10 +577,7 @@ mod tests {
             planar_ring(&tilted),
             Err(SkipReason::NotAxialPlanar { min: 0.0, max: 0.5 })
         );
-        assert_eq!(
-            planar_ring(&square[..2]),
-            Err(SkipReason::TooFewPoints(2))
-        );
+        assert_eq!(planar_ring(&square[..2]), Err(SkipReason::TooFewPoints(2)));
         assert_eq!(planar_ring(&[]), Err(SkipReason::TooFewPoints(0)));
         let line = [[0.0, 0.0, 1.0], [1.0, 1.0, 1.0], [3.0, 3.0, 1.0]];
         assert_eq!(planar_ring(&line), Err(SkipReason::Collinear));

@@ -196,14 +196,15 @@ impl Scan<'_> {
             let header = if self.explicit_vr {
                 self.explicit_header()
                     .zip(self.vr())
-                    .map(|((length, start), vr)| (length, start, vr == b"SQ"))
+                    .map(|((length, start), vr)| (length, start, VR::from_binary([vr[0], vr[1]])))
             } else {
                 self.u32_at(self.pos + 4)
-                    .map(|length| (length, self.pos + 8, dictionary_says_sequence(tag)))
+                    .map(|length| (length, self.pos + 8, dictionary_vr(tag)))
             };
-            let Some((length, value_start, is_sequence)) = header else {
+            let Some((length, value_start, vr)) = header else {
                 return Ok(());
             };
+            let is_sequence = vr == Some(VR::SQ);
             self.check_fits(length, value_start, tag)?;
             if length == UNDEFINED_LENGTH {
                 // Encapsulated pixel data holds fragments; dicom-rs reads every other
@@ -219,7 +220,7 @@ impl Scan<'_> {
                 self.open_container(Container::Elements, Some(value_start + length as usize))?;
                 self.pos = value_start;
             } else {
-                self.pos = value_start + length as usize;
+                self.pos = value_start + consumed_bytes(vr, length);
             }
         }
     }
@@ -295,10 +296,24 @@ fn has_long_length(vr: &[u8]) -> bool {
     )
 }
 
-fn dictionary_says_sequence((group, element): (u16, u16)) -> bool {
+/// The VR an implicit-VR reader gives a tag: the dictionary's (unknown tags are UN).
+fn dictionary_vr((group, element): (u16, u16)) -> Option<VR> {
     StandardDataDictionary
         .by_tag(Tag(group, element))
-        .is_some_and(|entry| entry.vr().relaxed() == VR::SQ)
+        .map(|entry| entry.vr().relaxed())
+}
+
+/// The bytes dicom-rs consumes for a value of `length` bytes: binary numbers are read whole,
+/// so a length that is not a multiple of the number size leaves the rest unread (and the
+/// next element header starts there).
+fn consumed_bytes(vr: Option<VR>, length: u32) -> usize {
+    let size: u32 = match vr {
+        Some(VR::US | VR::OW | VR::SS) => 2,
+        Some(VR::FL | VR::OF | VR::SL | VR::OL | VR::UL | VR::AT) => 4,
+        Some(VR::FD | VR::OD | VR::SV | VR::OV | VR::UV) => 8,
+        _ => 1,
+    };
+    (length - length % size) as usize
 }
 
 #[cfg(test)]

@@ -375,11 +375,7 @@ fn vertex_normals(mesh: &TriMesh) -> Vec<DVec3> {
     sums.into_iter()
         .map(|n| {
             let unit = n.normalize_or_zero();
-            if unit == DVec3::ZERO {
-                DVec3::Z
-            } else {
-                unit
-            }
+            if unit == DVec3::ZERO { DVec3::Z } else { unit }
         })
         .collect()
 }
