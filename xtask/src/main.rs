@@ -1,6 +1,7 @@
 //! `cargo xtask`: project automation. Run `cargo xtask help` for the list of tasks.
 
 mod fixtures;
+mod fuzz;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -23,6 +24,13 @@ fn main() -> ExitCode {
                 ExitCode::FAILURE
             }
         },
+        ["fuzz", rest @ ..] => {
+            let rest: Vec<String> = rest.iter().map(|s| s.to_string()).collect();
+            match fuzz::run(&rest) {
+                0 => ExitCode::SUCCESS,
+                code => ExitCode::from(u8::try_from(code).unwrap_or(1)),
+            }
+        }
         ["fixtures", "--check"] => {
             let stale = fixtures::stale(&fixtures_dir());
             if stale.is_empty() {
@@ -51,6 +59,6 @@ fn fixtures_dir() -> PathBuf {
 
 fn print_help() {
     println!(
-        "cargo xtask <task>\n\ntasks:\n  help                this list\n  fixtures            regenerate fixtures/*.json and fixtures/bad/ from xtask/src/fixtures.rs\n  fixtures --check    fail if the committed fixtures differ from what the generator makes"
+        "cargo xtask <task>\n\ntasks:\n  help                this list\n  fixtures            regenerate fixtures/*.json and fixtures/bad/ from xtask/src/fixtures.rs\n  fixtures --check    fail if the committed fixtures differ from what the generator makes\n  fuzz --seconds T    run the reader fuzz targets [--engine auto|libfuzzer|replay] [--json]"
     );
 }

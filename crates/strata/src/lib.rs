@@ -29,7 +29,10 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use rayon::prelude::*;
 use thiserror::Error;
 
-pub use report::{LayerReport, MeshReport, ObjectReport, StageTimes};
+pub use report::{
+    DihedralSummary, LayerReport, MeshReport, ObjectReport, OptimiserSummary, RepairReport,
+    RunReport, StageTimes,
+};
 pub use strata_core as core;
 pub use strata_dihedral as dihedral;
 pub use strata_io as io;
@@ -172,6 +175,16 @@ pub enum ReconstructError {
         /// Why.
         source: StageError,
     },
+    /// `inspect_layer` was asked for a layer the object does not have.
+    #[error("object {object:?} has {layers} layer(s) (0 to {}); there is no layer {layer}", layers.saturating_sub(1))]
+    NoSuchLayer {
+        /// Object name.
+        object: String,
+        /// The layer asked for.
+        layer: usize,
+        /// How many layers the object has.
+        layers: usize,
+    },
     /// The thread pool could not be built.
     #[error("could not start {threads} worker threads: {message}")]
     Threads {
@@ -185,7 +198,15 @@ pub enum ReconstructError {
 impl ReconstructError {
     /// True when the input is at fault (bad data), false for an internal failure.
     pub fn is_input_error(&self) -> bool {
-        matches!(self, ReconstructError::Input(_))
+        matches!(
+            self,
+            ReconstructError::Input(_)
+                | ReconstructError::NoSuchLayer { .. }
+                | ReconstructError::Stage {
+                    source: StageError::SplitsDidNotSettle { .. } | StageError::NoThickness,
+                    ..
+                }
+        )
     }
 }
 
@@ -287,6 +308,49 @@ fn run(
         })
         .collect::<Result<Vec<_>, _>>()?;
     Ok(Reconstruction { objects })
+}
+
+/// One layer taken apart: its overlay and both triangulations of each region, for drawing.
+#[derive(Debug, Clone)]
+pub struct LayerInspection {
+    /// Height of the lower slice.
+    pub z_lower: f64,
+    /// Height of the upper slice.
+    pub z_upper: f64,
+    /// The layer's overlay (regions, walls, junctions, splits).
+    pub overlay: strata_core::LayerOverlay,
+    /// T1 (the constrained Delaunay triangulation) of each region: falling, then rising.
+    pub t1: Vec<strata_core::RegionTriangulation>,
+    /// T2 (after the colour repairs) of each region, in the same order.
+    pub t2: Vec<strata_core::RegionTriangulation>,
+}
+
+/// Takes layer `layer` (between slices `layer` and `layer + 1`) of `object` apart: what
+/// `strata inspect` draws.
+pub fn inspect_layer(
+    object: &strata_core::ContourObject,
+    layer: usize,
+    options: &Options,
+) -> Result<LayerInspection, ReconstructError> {
+    let single = ContourStack {
+        units: None,
+        objects: vec![object.clone()],
+    };
+    single.validate(&options.limits)?;
+    if layer + 1 >= object.slices.len() {
+        return Err(ReconstructError::NoSuchLayer {
+            object: object.name.clone(),
+            layer,
+            layers: object.slices.len().saturating_sub(1),
+        });
+    }
+    object::inspect_layer(object, layer, options).map_err(|(place, source)| {
+        ReconstructError::Stage {
+            object: object.name.clone(),
+            place,
+            source,
+        }
+    })
 }
 
 /// Median spacing between consecutive slices over the whole stack.

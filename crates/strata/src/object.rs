@@ -164,6 +164,56 @@ pub(crate) fn reconstruct_object(
     })
 }
 
+/// Normalises every slice and overlays every layer to the split fixpoint, then triangulates
+/// layer `k` both ways: T1 (plain CDT) and T2 (STCC) for each of its regions (falling first).
+pub(crate) fn inspect_layer(
+    object: &ContourObject,
+    k: usize,
+    options: &Options,
+) -> StageResult<crate::LayerInspection> {
+    let grid = strata_overlay::choose_grid(object, &options.overlay)
+        .map_err(|e| (Place::Object, e.into()))?;
+    let slices: Vec<NormalisedSlice> = object
+        .slices
+        .par_iter()
+        .enumerate()
+        .map(|(i, s)| {
+            normalise_slice(s, &grid, &options.overlay).map_err(|e| (Place::Slice(i), e.into()))
+        })
+        .collect::<StageResult<_>>()?;
+    let (mut layers, _, _) = overlay_to_fixpoint(&slices, &grid, options)?;
+    let overlay = layers.swap_remove(k);
+    let regions: Vec<&ColouredPolygon> = overlay.falling.iter().chain(&overlay.rising).collect();
+    let stcc_error = |i: usize, source| {
+        (
+            Place::Layer(k),
+            StageError::Stcc {
+                region: format!("{i}"),
+                source,
+            },
+        )
+    };
+    let t1 = regions
+        .iter()
+        .enumerate()
+        .map(|(i, r)| strata_stcc::triangulate_plain(r).map_err(|e| stcc_error(i, e)))
+        .collect::<StageResult<Vec<_>>>()?;
+    let t2 = regions
+        .iter()
+        .enumerate()
+        .map(|(i, r)| {
+            strata_stcc::triangulate_region(r, &options.stcc).map_err(|e| stcc_error(i, e))
+        })
+        .collect::<StageResult<Vec<_>>>()?;
+    Ok(crate::LayerInspection {
+        z_lower: slices[k].z,
+        z_upper: slices[k + 1].z,
+        overlay,
+        t1,
+        t2,
+    })
+}
+
 /// Overlays every layer until neighbouring layers agree on the split points of the slice they
 /// share: a slice's contour must be split at the junctions of the layer below *and* of the layer
 /// above, or the mesh would have T-junctions. Round 1 overlays with no extra splits; each later

@@ -124,11 +124,74 @@ pub struct RepairReport {
     pub what: String,
 }
 
-/// The dihedral optimiser's effect.
+/// Dihedral angles of a mesh in degrees (the optimiser's before / after).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DihedralSummary {
+    /// Edges measured.
+    pub edges: usize,
+    /// Smallest angle.
+    pub min: f64,
+    /// Mean angle.
+    pub mean: f64,
+    /// 10th percentile.
+    pub p10: f64,
+    /// Mean of the worst 10 %.
+    pub mean_worst_10pct: f64,
+    /// Edge counts in 10° bins from 0° to 180°.
+    pub histogram: Vec<usize>,
+}
+
+impl From<&strata_dihedral::DihedralStats> for DihedralSummary {
+    fn from(s: &strata_dihedral::DihedralStats) -> Self {
+        DihedralSummary {
+            edges: s.edges,
+            min: s.min_deg,
+            mean: s.mean_deg,
+            p10: s.p10_deg,
+            mean_worst_10pct: s.mean_worst_10pct_deg,
+            histogram: s.histogram.iter().map(|b| b.count).collect(),
+        }
+    }
+}
+
+/// The dihedral optimiser's effect (paper §3).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct OptimiserSummary {
-    /// The optimiser's report, as text-keyed figures.
-    pub details: String,
+    /// Passes run.
+    pub passes: usize,
+    /// Edges examined over all passes.
+    pub edges_examined: usize,
+    /// Edges replaced by a Steiner point.
+    pub edges_improved: usize,
+    /// Steiner points added.
+    pub steiner_added: usize,
+    /// True when contour edges were not locked (`--optimise-unlocked`): the mesh may then no
+    /// longer contain every input contour edge.
+    pub unlocked: bool,
+    /// Before.
+    pub before: DihedralSummary,
+    /// After.
+    pub after: DihedralSummary,
+    /// Enclosed volume before.
+    pub volume_before: f64,
+    /// Enclosed volume after.
+    pub volume_after: f64,
+}
+
+impl From<&strata_dihedral::OptimiseReport> for OptimiserSummary {
+    fn from(r: &strata_dihedral::OptimiseReport) -> Self {
+        OptimiserSummary {
+            passes: r.passes,
+            edges_examined: r.edges_examined,
+            edges_improved: r.edges_improved,
+            steiner_added: r.steiner_added,
+            unlocked: r.unlocked,
+            before: (&r.before).into(),
+            after: (&r.after).into(),
+            volume_before: r.volume_before,
+            volume_after: r.volume_after,
+        }
+    }
 }
 
 /// Quality of one object.
@@ -295,9 +358,41 @@ pub(crate) fn object_report(
         touching_edges: sheets.shared_edges,
         repairs,
         layers,
-        optimiser: optimiser.map(|o| OptimiserSummary {
-            details: format!("{o:?}"),
-        }),
+        optimiser: optimiser.as_ref().map(OptimiserSummary::from),
         times,
+    }
+}
+
+/// The whole report of one run, as `--report` writes it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunReport {
+    /// Format tag.
+    pub format: &'static str,
+    /// Strata's version.
+    pub strata_version: &'static str,
+    /// The input file, as given.
+    pub input: String,
+    /// Length unit of the input.
+    pub units: Option<String>,
+    /// Per object.
+    pub objects: Vec<ObjectReport>,
+}
+
+impl RunReport {
+    /// The report of `result`, read from `input` in `units`.
+    pub fn new(input: &str, units: Option<&str>, result: &crate::Reconstruction) -> Self {
+        RunReport {
+            format: "strata-report/1",
+            strata_version: env!("CARGO_PKG_VERSION"),
+            input: input.to_owned(),
+            units: units.map(str::to_owned),
+            objects: result.objects.iter().map(|o| o.report.clone()).collect(),
+        }
+    }
+
+    /// Pretty-printed JSON. Non-finite numbers (which no report field should hold) become null.
+    pub fn to_json(&self) -> String {
+        // Serialising plain structs of numbers, strings and vectors cannot fail.
+        serde_json::to_string_pretty(self).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
     }
 }
