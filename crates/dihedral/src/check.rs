@@ -30,21 +30,17 @@ pub fn self_intersections(mesh: &TriMesh) -> Vec<[u32; 2]> {
         })
         .collect();
     let mut out = Vec::new();
-    let mut stamp = vec![u32::MAX; triangles.len()];
+    let mut near = Vec::new();
     for (t, entry) in triangles.iter().enumerate() {
         let Some((tri, bbox)) = entry else { continue };
-        grid.for_each_near(*bbox, |u| {
-            let uu = u as usize;
-            if uu <= t || stamp[uu] == t as u32 {
-                return;
-            }
-            stamp[uu] = t as u32;
-            if let Some((other, other_box)) = &triangles[uu] {
+        grid.near(*bbox, &mut near);
+        for &u in near.iter().filter(|&&u| u as usize > t) {
+            if let Some((other, other_box)) = &triangles[u as usize] {
                 if boxes_overlap(*bbox, *other_box) && triangles_conflict(tri, other) {
                     out.push([t as u32, u]);
                 }
             }
-        });
+        }
     }
     out.sort_unstable();
     out

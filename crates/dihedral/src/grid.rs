@@ -5,8 +5,6 @@
 //! are a monotone function of the coordinates, so overlapping boxes always share a cell. The
 //! verdicts themselves come from the exact predicates.
 
-use std::collections::HashMap;
-
 use strata_core::{DVec3, TriMesh};
 
 /// How the grid picks its cell size. Performance knobs only: they cannot change any verdict.
@@ -22,7 +20,7 @@ pub struct GridSizing {
 impl Default for GridSizing {
     fn default() -> Self {
         GridSizing {
-            cell_per_median_extent: 1.5,
+            cell_per_median_extent: 3.0,
             max_cells_per_triangle: 4.0,
         }
     }
@@ -45,16 +43,69 @@ pub fn boxes_overlap(a: (DVec3, DVec3), b: (DVec3, DVec3)) -> bool {
         && b.0.z <= a.1.z
 }
 
+/// A bounding box in `f32`, rounded outward: it contains the `f64` box it stands for, so a
+/// test against it can only err towards "overlaps". Half the memory of the `f64` box, and one
+/// cache line per triangle instead of three vertex loads.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct CoarseBox {
+    lo: [f32; 3],
+    hi: [f32; 3],
+}
+
+/// The largest `f32` not above `x` (for finite and infinite `x`).
+fn f32_at_most(x: f64) -> f32 {
+    let y = x as f32;
+    if f64::from(y) <= x {
+        y
+    } else if y > 0.0 {
+        f32::from_bits(y.to_bits() - 1)
+    } else if y == 0.0 {
+        -f32::from_bits(1)
+    } else {
+        f32::from_bits(y.to_bits() + 1)
+    }
+}
+
+/// The smallest `f32` not below `x`.
+fn f32_at_least(x: f64) -> f32 {
+    -f32_at_most(-x)
+}
+
+impl CoarseBox {
+    fn new((lo, hi): (DVec3, DVec3)) -> CoarseBox {
+        CoarseBox {
+            lo: [0, 1, 2].map(|a| f32_at_most(lo[a])),
+            hi: [0, 1, 2].map(|a| f32_at_least(hi[a])),
+        }
+    }
+
+    fn overlaps(&self, (lo, hi): (DVec3, DVec3)) -> bool {
+        (0..3).all(|a| f64::from(self.lo[a]) <= hi[a] && lo[a] <= f64::from(self.hi[a]))
+    }
+}
+
+/// One grid entry: a triangle and its coarse box, stored together so that a query reads its
+/// cells sequentially.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Entry {
+    triangle: u32,
+    bbox: CoarseBox,
+}
+
 /// Triangles binned by the grid cells their bounding boxes overlap.
 pub struct SpatialGrid {
     lo: DVec3,
     cell: f64,
     dims: [usize; 3],
-    /// Compressed rows: the triangles of cell `c` are `items[start[c]..start[c + 1]]`.
+    /// Compressed rows: the entries of cell `c` are `items[start[c]..start[c + 1]]`.
     start: Vec<u32>,
-    items: Vec<u32>,
-    /// Triangles inserted after the build, by cell. Looked up, never iterated.
-    added: HashMap<usize, Vec<u32>>,
+    items: Vec<Entry>,
+    /// Entries inserted after the build, by cell.
+    added: Vec<Vec<Entry>>,
+    /// One bit per cell: does `added` hold anything there? (Small enough to stay in cache.)
+    has_added: Vec<u64>,
+    /// How many entries `added` holds.
+    added_count: usize,
 }
 
 impl SpatialGrid {
@@ -96,7 +147,9 @@ impl SpatialGrid {
             dims,
             start: Vec::new(),
             items: Vec::new(),
-            added: HashMap::new(),
+            added: Vec::new(),
+            has_added: Vec::new(),
+            added_count: 0,
         };
         let cells = dims[0] * dims[1] * dims[2];
         let mut count = vec![0u32; cells + 1];
@@ -107,16 +160,31 @@ impl SpatialGrid {
             count[c + 1] += count[c];
         }
         let mut fill = count.clone();
-        let mut items = vec![0u32; count[cells] as usize];
+        let blank = Entry {
+            triangle: 0,
+            bbox: CoarseBox::new((DVec3::ZERO, DVec3::ZERO)),
+        };
+        let mut items = vec![blank; count[cells] as usize];
         for (t, b) in boxes.iter().enumerate() {
+            let entry = Entry {
+                triangle: t as u32,
+                bbox: CoarseBox::new(*b),
+            };
             grid.for_each_cell(*b, |c| {
-                items[fill[c] as usize] = t as u32;
+                items[fill[c] as usize] = entry;
                 fill[c] += 1;
             });
         }
         grid.start = count;
         grid.items = items;
+        grid.added = vec![Vec::new(); cells];
+        grid.has_added = vec![0; cells.div_ceil(64)];
         grid
+    }
+
+    /// True when more entries were inserted since the build than it made: time to rebuild.
+    pub fn is_stale(&self) -> bool {
+        self.added_count > self.items.len()
     }
 
     fn cell_range(&self, x: f64, lo: f64, dim: usize) -> usize {
@@ -148,23 +216,37 @@ impl SpatialGrid {
     /// Adds triangle `t` with bounding box `b` (a new triangle, or an old one with a new shape;
     /// its old entries stay, which costs time, never correctness).
     pub fn insert(&mut self, t: u32, b: (DVec3, DVec3)) {
+        let entry = Entry {
+            triangle: t,
+            bbox: CoarseBox::new(b),
+        };
         let mut cells = Vec::new();
         self.for_each_cell(b, |c| cells.push(c));
+        self.added_count += cells.len();
         for c in cells {
-            self.added.entry(c).or_default().push(t);
+            self.added[c].push(entry);
+            self.has_added[c / 64] |= 1 << (c % 64);
         }
     }
 
-    /// Calls `f` for every triangle binned in a cell that box `b` overlaps, possibly more than
-    /// once for one triangle.
-    pub fn for_each_near(&self, b: (DVec3, DVec3), mut f: impl FnMut(u32)) {
+    /// Fills `out` with every triangle (once, ascending) whose box may overlap box `b`: a
+    /// superset of those whose bounding boxes do.
+    pub fn near(&self, b: (DVec3, DVec3), out: &mut Vec<u32>) {
+        out.clear();
+        let mut take = |e: &Entry| {
+            if e.bbox.overlaps(b) {
+                out.push(e.triangle);
+            }
+        };
         self.for_each_cell(b, |c| {
             let (s, e) = (self.start[c] as usize, self.start[c + 1] as usize);
-            self.items[s..e].iter().for_each(|&t| f(t));
-            if let Some(more) = self.added.get(&c) {
-                more.iter().for_each(|&t| f(t));
+            self.items[s..e].iter().for_each(&mut take);
+            if self.has_added[c / 64] & (1 << (c % 64)) != 0 {
+                self.added[c].iter().for_each(&mut take);
             }
         });
+        out.sort_unstable();
+        out.dedup();
     }
 }
 
@@ -179,7 +261,9 @@ mod tests {
         let grid = SpatialGrid::build(&mesh, GridSizing::default());
         let query = (DVec3::new(2.0, -0.5, -0.2), DVec3::new(3.1, 0.7, 0.4));
         let mut near = vec![false; mesh.triangles.len()];
-        grid.for_each_near(query, |t| near[t as usize] = true);
+        let mut found = Vec::new();
+        grid.near(query, &mut found);
+        found.iter().for_each(|&t| near[t as usize] = true);
         for (t, &found) in near.iter().enumerate() {
             if boxes_overlap(bounding_box(&mesh.corners(t)), query) {
                 assert!(found, "triangle {t} missed");
@@ -189,13 +273,21 @@ mod tests {
     }
 
     #[test]
+    fn coarse_boxes_contain_the_exact_ones() {
+        for x in [0.1, -0.1, 0.0, 1e-300, -1e-300, 3.0, 1e39, -1e39, f64::MAX] {
+            assert!(f64::from(f32_at_most(x)) <= x && f64::from(f32_at_least(x)) >= x, "{x}");
+        }
+    }
+
+    #[test]
     fn inserted_triangles_are_found() {
         let mesh = torus(3.0, 1.0, 8, 6);
         let mut grid = SpatialGrid::build(&mesh, GridSizing::default());
         let b = (DVec3::splat(-0.1), DVec3::splat(0.1));
         grid.insert(999, b);
         let mut found = Vec::new();
-        grid.for_each_near((DVec3::ZERO, DVec3::ZERO), |t| found.push(t));
+        grid.near((DVec3::ZERO, DVec3::ZERO), &mut found);
         assert!(found.contains(&999));
     }
 }
+

@@ -5,10 +5,9 @@
 //! which exists and is unique because the mesh is closed, edge-manifold and oriented.
 
 use std::cmp::Ordering;
+use std::f64::consts::PI;
 
-use strata_core::checks::{
-    collinear3, dihedral_between, edge_stats, edge_uses, signed_volume,
-};
+use strata_core::checks::{collinear3, dihedral_between, edge_stats, edge_uses, signed_volume};
 use strata_core::{DVec3, TriMesh, VertexClass};
 
 use crate::grid::{SpatialGrid, bounding_box, boxes_overlap};
@@ -18,6 +17,12 @@ use crate::predicates::{
     triangles_conflict,
 };
 use crate::report::{DihedralStats, OptimiseReport, PassStats, after_stats};
+
+/// How far past `cos(π − γ)` the atan2-free screen of a pass still hands an edge on to
+/// [`dihedral_between`], whose angle alone decides. It only has to cover the rounding
+/// difference between the two formulas (about 1e-16), so the screen never changes a verdict; it
+/// saves an `atan2` on the edges far above γ.
+const SCREEN_SLACK: f64 = 1e-9;
 
 /// Largest triangle count the 32-bit half-edge indices allow, with room for the triangles a
 /// run adds (a pass stops adding Steiner points before it is reached).
@@ -64,9 +69,10 @@ pub struct Optimiser<'m> {
     volume_before: f64,
     passes: Vec<PassStats>,
     converged: bool,
-    /// Query stamps for de-duplicating grid hits, per triangle.
-    stamps: Vec<u32>,
-    epoch: u32,
+    /// A reusable buffer for neighbourhood queries.
+    scratch: Vec<u32>,
+    /// The broad phase, kept across passes and rebuilt when stale.
+    grid: Option<SpatialGrid>,
 }
 
 /// Why a candidate was turned down.
@@ -101,21 +107,33 @@ impl<'m> Optimiser<'m> {
                 collinear3(p, q, r)
             })
             .collect();
-        let before = DihedralStats::of_mesh(mesh);
         let volume_before = signed_volume(mesh);
-        let triangles = mesh.triangles.len();
-        Ok(Optimiser {
+        let mut optimiser = Optimiser {
             mesh,
             options: options.clone(),
             twins,
             degenerate,
-            before,
+            before: DihedralStats::of_degrees(Vec::new()),
             volume_before,
             passes: Vec::new(),
             converged: false,
-            stamps: vec![0; triangles],
-            epoch: 0,
-        })
+            scratch: Vec::new(),
+            grid: None,
+        };
+        optimiser.before = DihedralStats::of_degrees(optimiser.angles_deg());
+        Ok(optimiser)
+    }
+
+    /// Every edge's dihedral angle in degrees, ascending; the same values as
+    /// [`DihedralStats::of_mesh`] reads (one per twin pair, by `dihedral_between`), without
+    /// building the core's edge list again.
+    fn angles_deg(&self) -> Vec<f64> {
+        let mut angles: Vec<f64> = (0..self.twins.len())
+            .filter(|&h| (self.twins[h] as usize) > h)
+            .map(|h| self.angle(h / 3, self.twins[h] as usize / 3).to_degrees())
+            .collect();
+        angles.sort_unstable_by(f64::total_cmp);
+        angles
     }
 
     /// The mesh as it is now.
@@ -161,12 +179,24 @@ impl<'m> Optimiser<'m> {
     pub fn run_pass(&mut self) -> PassOutcome {
         let mut stats = PassStats::default();
         let mut work: Vec<(f64, u32)> = Vec::new();
+        let normals: Vec<DVec3> = (0..self.mesh.triangles.len())
+            .map(|t| {
+                let [a, b, c] = self.mesh.corners(t);
+                (b - a).cross(c - a)
+            })
+            .collect();
+        // The dihedral angle is below γ exactly when the normals turn by more than π − γ.
+        let cos_turn = (PI - self.options.target_angle).cos() + SCREEN_SLACK;
         for h in 0..self.twins.len() {
             let twin = self.twins[h] as usize;
             if twin < h {
                 continue;
             }
             stats.edges_examined += 1;
+            let (n1, n2) = (normals[h / 3], normals[twin / 3]);
+            if !(n1.dot(n2) < cos_turn * (n1.length_squared() * n2.length_squared()).sqrt()) {
+                continue;
+            }
             let angle = self.angle(h / 3, twin / 3);
             if angle < self.options.target_angle {
                 stats.edges_below_target += 1;
@@ -181,8 +211,19 @@ impl<'m> Optimiser<'m> {
         // Sharpest first; ties by half-edge index so that the order is total and reproducible.
         work.sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
 
-        let mut grid = SpatialGrid::build(self.mesh, self.options.grid);
-        let mut used = vec![false; self.mesh.triangles.len()];
+        let mut grid = match self.grid.take() {
+            Some(grid) if !grid.is_stale() => grid,
+            _ => SpatialGrid::build(self.mesh, self.options.grid),
+        };
+        // Room for every candidate to succeed, so that the arrays grow once per pass.
+        let room = work.len();
+        self.mesh.positions.reserve(room);
+        self.mesh.classes.reserve(room);
+        self.mesh.triangles.reserve(2 * room);
+        self.twins.reserve(6 * room);
+        self.degenerate.reserve(2 * room);
+        let mut used = Vec::with_capacity(self.mesh.triangles.len() + 2 * room);
+        used.resize(self.mesh.triangles.len(), false);
         let mut moves = Vec::new();
         for &(_, h) in &work {
             let h = h as usize;
@@ -204,6 +245,7 @@ impl<'m> Optimiser<'m> {
                 moves.push(m);
             }
         }
+        self.grid = Some(grid);
         self.converged = stats.edges_improved == 0;
         self.passes.push(stats);
         PassOutcome { stats, moves }
@@ -282,13 +324,14 @@ impl<'m> Optimiser<'m> {
         self.mesh.triangles.push([k, j, a]);
         self.mesh.triangles.push([k, i, b]);
         let mut neighbourhood: Option<Option<Vec<u32>>> = None;
-        let schedule = self.options.schedule.clone();
-        for &t in &schedule {
+        for step in 0..self.options.schedule.len() {
+            let t = self.options.schedule[step];
             // The paper's t·p_c + (1 − t)·p_d: larger t is closer to the removed edge.
             let pk = pc * t + pd * (1.0 - t);
             match self.judge(pk, &site, [t3, t4], old_min, grid, &mut neighbourhood) {
                 Ok(new_min) => {
                     self.apply(&site, [t3, t4], grid);
+                    self.recycle(neighbourhood);
                     return Some(Move {
                         edge: [i, j],
                         opposite: [a, b],
@@ -304,12 +347,20 @@ impl<'m> Optimiser<'m> {
             }
         }
         // Nothing accepted: put everything back.
+        self.recycle(neighbourhood);
         self.mesh.triangles.truncate(t3);
         self.mesh.triangles[t1] = site.old_triangles[0];
         self.mesh.triangles[t2] = site.old_triangles[1];
         self.mesh.positions.pop();
         self.mesh.classes.pop();
         None
+    }
+
+    /// Keeps a neighbourhood's buffer for the next query.
+    fn recycle(&mut self, neighbourhood: Option<Option<Vec<u32>>>) {
+        if let Some(Some(buffer)) = neighbourhood {
+            self.scratch = buffer;
+        }
     }
 
     /// Places the Steiner point at `pk` and decides: strictly inside the tetrahedron `i j a b`
@@ -363,29 +414,11 @@ impl<'m> Optimiser<'m> {
     /// replaced; `None` when one of them is degenerate (the exact tests assume proper
     /// triangles, so such a neighbourhood is left alone).
     fn neighbourhood(&mut self, tet: [DVec3; 4], skip: [usize; 2], grid: &SpatialGrid) -> Option<Vec<u32>> {
-        let bbox = bounding_box(&tet);
-        self.epoch = self.epoch.wrapping_add(1);
-        if self.epoch == 0 {
-            self.stamps.fill(0);
-            self.epoch = 1;
-        }
-        self.stamps.resize(self.mesh.triangles.len(), 0);
-        let mut near = Vec::new();
-        let (stamps, epoch, mesh) = (&mut self.stamps, self.epoch, &*self.mesh);
-        grid.for_each_near(bbox, |t| {
-            let tu = t as usize;
-            if stamps[tu] != epoch && tu != skip[0] && tu != skip[1] {
-                stamps[tu] = epoch;
-                if boxes_overlap(bounding_box(&mesh.corners(tu)), bbox) {
-                    near.push(t);
-                }
-            }
-        });
-        near.sort_unstable();
-        if near.iter().any(|&t| self.degenerate[t as usize]) {
-            return None;
-        }
-        Some(near)
+        let mut near = std::mem::take(&mut self.scratch);
+        grid.near(bounding_box(&tet), &mut near);
+        near.retain(|&t| t as usize != skip[0] && t as usize != skip[1]);
+        let clean = !near.iter().any(|&t| self.degenerate[t as usize]);
+        clean.then_some(near)
     }
 
     /// Does any new triangle meet a neighbour improperly, or does a neighbour's vertex lie in
@@ -403,8 +436,32 @@ impl<'m> Optimiser<'m> {
         let [pi, pj, pa, pb] = site_vertices.map(|v| self.mesh.positions[v as usize]);
         let swept = [[pi, pj, pa, pk], [pi, pj, pb, pk]];
         let swept_box = bounding_box(&[pi, pj, pa, pb]);
+        // The faces of the tetrahedron i j a b (which holds the new triangles and the swept
+        // region), each with the orientation its fourth corner has, i.e. "inside".
+        let faces = [
+            ([site.i, site.j, site.a], [pi, pj, pa], orient3d(pi, pj, pa, pb)),
+            ([site.i, site.j, site.b], [pi, pj, pb], orient3d(pi, pj, pb, pa)),
+            ([site.i, site.a, site.b], [pi, pa, pb], orient3d(pi, pa, pb, pj)),
+            ([site.j, site.a, site.b], [pj, pa, pb], orient3d(pj, pa, pb, pi)),
+        ];
+        // A neighbour whose vertices are all corners of one face or strictly outside that
+        // face's plane meets the tetrahedron only in the corners (and edge) it shares with it,
+        // where every contact with the new triangles is a shared vertex or edge: harmless.
+        let harmless = |other: &IndexedTriangle| {
+            faces.iter().any(|(ids, [p, q, r], inside)| {
+                other.vertices.iter().zip(other.corners).all(|(v, c)| {
+                    // A corner of the tetrahedron off this face is strictly inside it.
+                    ids.contains(v)
+                        || (!site_vertices.contains(v)
+                            && orient3d(*p, *q, *r, c) == inside.reverse())
+                })
+            })
+        };
         near.iter().any(|&n| {
             let other = indexed(n as usize);
+            if harmless(&other) {
+                return false;
+            }
             let other_box = bounding_box(&other.corners);
             fresh.iter().any(|(tri, bbox)| {
                 boxes_overlap(*bbox, other_box) && triangles_conflict(tri, &other)
@@ -443,7 +500,7 @@ impl<'m> Optimiser<'m> {
 
     /// Ends the run and reports.
     pub fn finish(self) -> OptimiseReport {
-        let after = after_stats(self.mesh, &self.before);
+        let after = after_stats(&self.angles_deg(), &self.before);
         let volume_after = signed_volume(self.mesh);
         OptimiseReport::new(
             self.before,
@@ -488,27 +545,35 @@ fn validate_mesh(mesh: &TriMesh) -> Result<(), OptimiseError> {
 }
 
 /// The twin of every half-edge, or the reason the mesh is not closed, manifold and oriented.
+///
+/// One flat sort of the half-edges by undirected edge (rather than
+/// [`strata_core::checks::edge_uses`], which allocates per edge and dominated the set-up of a
+/// million-triangle mesh); the error path uses the core checks to say what is wrong.
 fn build_twins(mesh: &TriMesh) -> Result<Vec<u32>, OptimiseError> {
-    let slot = |t: u32, from: u32, to: u32| {
-        let tri = mesh.triangles[t as usize];
-        (0..3)
-            .find(|&s| tri[s] == from && tri[(s + 1) % 3] == to)
-            .map(|s| 3 * t + s as u32)
-    };
-    let mut twins = vec![u32::MAX; mesh.triangles.len() * 3];
-    for e in edge_uses(mesh) {
-        let [a, b] = e.edge;
-        let pair = match e.uses.as_slice() {
-            &[(t, true), (u, false)] | &[(u, false), (t, true)] => {
-                slot(t, a, b).zip(slot(u, b, a))
-            }
-            _ => None,
-        };
-        let Some((x, y)) = pair else {
+    let mut half: Vec<(u64, u32)> = Vec::with_capacity(mesh.triangles.len() * 3);
+    for (t, tri) in mesh.triangles.iter().enumerate() {
+        for s in 0..3 {
+            let (a, b) = (tri[s], tri[(s + 1) % 3]);
+            let key = (u64::from(a.min(b)) << 32) | u64::from(a.max(b));
+            half.push((key, (3 * t + s) as u32));
+        }
+    }
+    half.sort_unstable();
+    let from = |h: u32| mesh.triangles[h as usize / 3][h as usize % 3];
+    let mut twins = vec![0u32; half.len()];
+    let mut k = 0;
+    while k < half.len() {
+        let pair = k + 1 < half.len()
+            && half[k].0 == half[k + 1].0
+            && (k + 2 == half.len() || half[k + 2].0 != half[k].0)
+            && from(half[k].1) != from(half[k + 1].1);
+        if !pair {
             return Err(topology_error(mesh));
-        };
+        }
+        let (x, y) = (half[k].1, half[k + 1].1);
         twins[x as usize] = y;
         twins[y as usize] = x;
+        k += 2;
     }
     Ok(twins)
 }

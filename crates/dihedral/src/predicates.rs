@@ -173,11 +173,17 @@ pub struct IndexedTriangle {
 ///
 /// Distinct vertex indices at one position are distinct vertices: touching there is a conflict.
 pub fn triangles_conflict(t: &IndexedTriangle, u: &IndexedTriangle) -> bool {
-    let shared: Vec<(usize, usize)> = (0..3)
-        .flat_map(|i| (0..3).map(move |j| (i, j)))
-        .filter(|&(i, j)| t.vertices[i] == u.vertices[j])
-        .collect();
-    match shared.as_slice() {
+    let mut pairs = [(0, 0); 3];
+    let mut count = 0;
+    for i in 0..3 {
+        for j in 0..3 {
+            if t.vertices[i] == u.vertices[j] && count < 3 {
+                pairs[count] = (i, j);
+                count += 1;
+            }
+        }
+    }
+    match &pairs[..count] {
         [] => triangles_meet(t.corners, u.corners),
         &[(i, j)] => {
             let (p, q) = (t.corners[(i + 1) % 3], t.corners[(i + 2) % 3]);

@@ -53,7 +53,7 @@ impl DihedralStats {
     }
 
     /// Summarises angles in degrees sorted ascending.
-    fn of_sorted(angles: &[f64]) -> DihedralStats {
+    pub(crate) fn of_sorted(angles: &[f64]) -> DihedralStats {
         let bins = (180.0 / HISTOGRAM_BIN_DEG) as usize;
         let mut histogram: Vec<HistogramBin> = (0..bins)
             .map(|b| HistogramBin {
@@ -114,12 +114,11 @@ fn mean_of_smallest(sorted: &[f64], count: usize) -> f64 {
     }
 }
 
-/// The after-mesh's figures, and the mean of as many of its sharpest edges as the before-mesh's
-/// worst 10 % held.
-pub(crate) fn after_stats(mesh: &TriMesh, before: &DihedralStats) -> (DihedralStats, f64) {
-    let angles = sorted_angles_deg(mesh);
-    let same_count = mean_of_smallest(&angles, worst_count(before.edges));
-    (DihedralStats::of_sorted(&angles), same_count)
+/// The after-mesh's figures from its angles (degrees, ascending), and the mean of as many of its
+/// sharpest edges as the before-mesh's worst 10 % held.
+pub(crate) fn after_stats(angles: &[f64], before: &DihedralStats) -> (DihedralStats, f64) {
+    let same_count = mean_of_smallest(angles, worst_count(before.edges));
+    (DihedralStats::of_sorted(angles), same_count)
 }
 
 /// What one pass did.
