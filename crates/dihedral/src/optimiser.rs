@@ -40,6 +40,8 @@ pub struct Move {
     pub steiner: u32,
     /// The accepted parameter `t` of `t·p_c + (1 − t)·p_d`.
     pub t: f64,
+    /// The dihedral angle of the removed edge (radians): the key the pass sorted by.
+    pub edge_angle: f64,
     /// The smallest of the five dihedral angles the move replaced (radians).
     pub old_min: f64,
     /// The smallest of the eight dihedral angles it made (radians).
@@ -303,8 +305,9 @@ impl<'m> Optimiser<'m> {
             return None;
         }
         let g = outer.map(|o| o as usize / 3); // faces across j→a, a→i, i→b, b→j
+        let edge_angle = self.angle(t1, t2);
         let old_min = [
-            self.angle(t1, t2),
+            edge_angle,
             self.angle(t1, g[0]),
             self.angle(t1, g[1]),
             self.angle(t2, g[2]),
@@ -337,6 +340,7 @@ impl<'m> Optimiser<'m> {
                         opposite: [a, b],
                         steiner: k,
                         t,
+                        edge_angle,
                         old_min,
                         new_min,
                     });
@@ -618,4 +622,46 @@ pub(crate) fn twins_consistent(o: &Optimiser<'_>) -> bool {
         let y = o.twins[h] as usize;
         o.twins[y] as usize == h && ends(h) == (ends(y).1, ends(y).0)
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::samples::fixtures;
+
+    #[test]
+    fn half_edges_stay_consistent_through_the_passes() {
+        for (name, mut mesh) in fixtures() {
+            let options = OptimiseOptions::default();
+            let mut o = Optimiser::new(&mut mesh, &options).expect("valid");
+            assert!(twins_consistent(&o), "{name}");
+            while o.wants_another_pass() {
+                o.run_pass();
+                assert!(twins_consistent(&o), "{name}");
+                assert_eq!(o.twins.len(), o.mesh.triangles.len() * 3);
+                assert_eq!(o.degenerate.len(), o.mesh.triangles.len());
+            }
+        }
+    }
+
+    #[test]
+    fn the_angle_screen_agrees_with_the_exact_angle() {
+        // Every edge below γ by dihedral_between must pass the atan2-free screen.
+        for (name, mesh) in fixtures() {
+            for gamma_deg in [60.0, 90.0, 120.0, 150.0, 179.9, 180.0] {
+                let gamma: f64 = f64::to_radians(gamma_deg);
+                let cos_turn = (PI - gamma).cos() + SCREEN_SLACK;
+                for d in strata_core::checks::dihedral_angles(&mesh) {
+                    let n = |t: u32| {
+                        let [a, b, c] = mesh.corners(t as usize);
+                        (b - a).cross(c - a)
+                    };
+                    let (n1, n2) = (n(d.triangles[0]), n(d.triangles[1]));
+                    let screened =
+                        n1.dot(n2) < cos_turn * (n1.length_squared() * n2.length_squared()).sqrt();
+                    assert!(screened || d.angle >= gamma, "{name} {gamma_deg}: {d:?}");
+                }
+            }
+        }
+    }
 }
