@@ -10,10 +10,10 @@ use crate::grid::GridSizing;
 /// Options of [`optimise`](crate::optimise). Angles are in radians.
 #[derive(Debug, Clone, PartialEq)]
 pub struct OptimiseOptions {
-    /// Most passes to run (each pass visits every edge once). Default **3**: on Strata-like
-    /// meshes the first pass brings most of the gain, the second about a third more and the
-    /// third a few degrees, while every pass adds Steiner points (docs/QUALITY.md has the
-    /// figures).
+    /// Most passes to run (each pass visits every edge once). Default **2**: on Strata-like
+    /// meshes the first pass brings most of the gain and the second another quarter to a half
+    /// of it, while a third adds only 1–2° more for another 13–34 % triangles
+    /// (docs/QUALITY.md has the sweep). The CLI's `--optimise=N` sets this.
     pub max_passes: usize,
     /// γ: only edges whose dihedral angle is below this are worth a Steiner point; a pass that
     /// improves none of them ends the run. Default **120°** (2π/3): creases where the normal
@@ -44,7 +44,7 @@ pub struct OptimiseOptions {
 impl Default for OptimiseOptions {
     fn default() -> Self {
         OptimiseOptions {
-            max_passes: 3,
+            max_passes: 2,
             target_angle: 2.0 * PI / 3.0,
             lock_contours: true,
             schedule: vec![0.5, 0.6, 0.7, 0.8, 0.9],
