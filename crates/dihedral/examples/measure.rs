@@ -39,7 +39,10 @@ fn main() {
     for (name, mesh) in samples::fixtures() {
         match measure(&mesh, &options) {
             Ok((report, _)) => {
-                println!("### {name} ({} triangles)\n\n{report}", mesh.triangles.len());
+                println!(
+                    "### {name} ({} triangles)\n\n{report}",
+                    mesh.triangles.len()
+                );
                 let per_pass: Vec<String> = report
                     .per_pass
                     .iter()
@@ -71,7 +74,8 @@ fn sweep() {
                             "{:+.1}° / {:+.1}° (+{:.0} % tri)",
                             r.worst_10pct_gain_deg(),
                             r.worst_same_count_gain_deg(),
-                            100.0 * (out.triangles.len() as f64 / mesh.triangles.len() as f64 - 1.0)
+                            100.0
+                                * (out.triangles.len() as f64 / mesh.triangles.len() as f64 - 1.0)
                         ),
                         Err(e) => e.to_string(),
                     }

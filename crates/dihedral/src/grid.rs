@@ -28,9 +28,9 @@ impl Default for GridSizing {
 
 /// The axis-aligned bounding box of some points.
 pub fn bounding_box(points: &[DVec3]) -> (DVec3, DVec3) {
-    points
-        .iter()
-        .fold((points[0], points[0]), |(lo, hi), &p| (lo.min(p), hi.max(p)))
+    points.iter().fold((points[0], points[0]), |(lo, hi), &p| {
+        (lo.min(p), hi.max(p))
+    })
 }
 
 /// Closed boxes overlap. Pure comparisons of input coordinates: exact.
@@ -275,7 +275,10 @@ mod tests {
     #[test]
     fn coarse_boxes_contain_the_exact_ones() {
         for x in [0.1, -0.1, 0.0, 1e-300, -1e-300, 3.0, 1e39, -1e39, f64::MAX] {
-            assert!(f64::from(f32_at_most(x)) <= x && f64::from(f32_at_least(x)) >= x, "{x}");
+            assert!(
+                f64::from(f32_at_most(x)) <= x && f64::from(f32_at_least(x)) >= x,
+                "{x}"
+            );
         }
     }
 
@@ -290,4 +293,3 @@ mod tests {
         assert!(found.contains(&999));
     }
 }
-

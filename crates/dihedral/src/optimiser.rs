@@ -115,14 +115,14 @@ impl<'m> Optimiser<'m> {
             options: options.clone(),
             twins,
             degenerate,
-            before: DihedralStats::of_degrees(Vec::new()),
+            before: DihedralStats::of_sorted(&[]),
             volume_before,
             passes: Vec::new(),
             converged: false,
             scratch: Vec::new(),
             grid: None,
         };
-        optimiser.before = DihedralStats::of_degrees(optimiser.angles_deg());
+        optimiser.before = DihedralStats::of_sorted(&optimiser.angles_deg());
         Ok(optimiser)
     }
 
@@ -161,10 +161,7 @@ impl<'m> Optimiser<'m> {
     /// The edge `i j` is locked: both ends on a contour at the same height, so it may be a
     /// contour edge (or a chord of a flat cap, which is flat and never selected anyway).
     fn locked(&self, i: u32, j: u32) -> bool {
-        let (ci, cj) = (
-            self.mesh.classes[i as usize],
-            self.mesh.classes[j as usize],
-        );
+        let (ci, cj) = (self.mesh.classes[i as usize], self.mesh.classes[j as usize]);
         self.options.lock_contours
             && ci.is_on_contour()
             && cj.is_on_contour()
@@ -196,7 +193,9 @@ impl<'m> Optimiser<'m> {
             }
             stats.edges_examined += 1;
             let (n1, n2) = (normals[h / 3], normals[twin / 3]);
-            if !(n1.dot(n2) < cos_turn * (n1.length_squared() * n2.length_squared()).sqrt()) {
+            let bound = cos_turn * (n1.length_squared() * n2.length_squared()).sqrt();
+            // Not `<` (NaN included): the normals turn by less than π − γ.
+            if n1.dot(n2).partial_cmp(&bound) != Some(Ordering::Less) {
                 continue;
             }
             let angle = self.angle(h / 3, twin / 3);
@@ -285,7 +284,12 @@ impl<'m> Optimiser<'m> {
 
     /// Tries the schedule on the edge of half-edge `h`; applies and returns the first accepted
     /// candidate.
-    fn try_edge(&mut self, h: usize, grid: &mut SpatialGrid, stats: &mut PassStats) -> Option<Move> {
+    fn try_edge(
+        &mut self,
+        h: usize,
+        grid: &mut SpatialGrid,
+        stats: &mut PassStats,
+    ) -> Option<Move> {
         let site = self.site(h)?;
         let Site {
             t1,
@@ -379,7 +383,16 @@ impl<'m> Optimiser<'m> {
         grid: &SpatialGrid,
         neighbourhood: &mut Option<Option<Vec<u32>>>,
     ) -> Result<f64, Rejection> {
-        let Site { t1, t2, i, j, a, b, outer, .. } = *site;
+        let Site {
+            t1,
+            t2,
+            i,
+            j,
+            a,
+            b,
+            outer,
+            ..
+        } = *site;
         let p = |v: u32| self.mesh.positions[v as usize];
         let tet = [p(i), p(j), p(a), p(b)];
         if !strictly_inside_tetrahedron(pk, tet) {
@@ -400,8 +413,12 @@ impl<'m> Optimiser<'m> {
         ]
         .into_iter()
         .fold(f64::INFINITY, f64::min);
-        // `!(x >= y)` also turns NaN down.
-        if !(new_min >= old_min + self.options.min_gain) {
+        // Anything but `>=` (NaN included) is no gain.
+        let needed = old_min + self.options.min_gain;
+        if !matches!(
+            new_min.partial_cmp(&needed),
+            Some(Ordering::Greater | Ordering::Equal)
+        ) {
             return Err(Rejection::NoGain);
         }
         let near = neighbourhood.get_or_insert_with(|| self.neighbourhood(tet, [t1, t2], grid));
@@ -417,7 +434,12 @@ impl<'m> Optimiser<'m> {
     /// The triangles whose bounding boxes meet the tetrahedron's, except the two being
     /// replaced; `None` when one of them is degenerate (the exact tests assume proper
     /// triangles, so such a neighbourhood is left alone).
-    fn neighbourhood(&mut self, tet: [DVec3; 4], skip: [usize; 2], grid: &SpatialGrid) -> Option<Vec<u32>> {
+    fn neighbourhood(
+        &mut self,
+        tet: [DVec3; 4],
+        skip: [usize; 2],
+        grid: &SpatialGrid,
+    ) -> Option<Vec<u32>> {
         let mut near = std::mem::take(&mut self.scratch);
         grid.near(bounding_box(&tet), &mut near);
         near.retain(|&t| t as usize != skip[0] && t as usize != skip[1]);
@@ -443,10 +465,26 @@ impl<'m> Optimiser<'m> {
         // The faces of the tetrahedron i j a b (which holds the new triangles and the swept
         // region), each with the orientation its fourth corner has, i.e. "inside".
         let faces = [
-            ([site.i, site.j, site.a], [pi, pj, pa], orient3d(pi, pj, pa, pb)),
-            ([site.i, site.j, site.b], [pi, pj, pb], orient3d(pi, pj, pb, pa)),
-            ([site.i, site.a, site.b], [pi, pa, pb], orient3d(pi, pa, pb, pj)),
-            ([site.j, site.a, site.b], [pj, pa, pb], orient3d(pj, pa, pb, pi)),
+            (
+                [site.i, site.j, site.a],
+                [pi, pj, pa],
+                orient3d(pi, pj, pa, pb),
+            ),
+            (
+                [site.i, site.j, site.b],
+                [pi, pj, pb],
+                orient3d(pi, pj, pb, pa),
+            ),
+            (
+                [site.i, site.a, site.b],
+                [pi, pa, pb],
+                orient3d(pi, pa, pb, pj),
+            ),
+            (
+                [site.j, site.a, site.b],
+                [pj, pa, pb],
+                orient3d(pj, pa, pb, pi),
+            ),
         ];
         // A neighbour whose vertices are all corners of one face or strictly outside that
         // face's plane meets the tetrahedron only in the corners (and edge) it shares with it,
@@ -586,7 +624,8 @@ fn build_twins(mesh: &TriMesh) -> Result<Vec<u32>, OptimiseError> {
 fn topology_error(mesh: &TriMesh) -> OptimiseError {
     let stats = edge_stats(mesh);
     let uses = edge_uses(mesh);
-    let first = |bad: &dyn Fn(&[(u32, bool)]) -> bool| {
+    type Uses = [(u32, bool)];
+    let first = |bad: fn(&Uses) -> bool| {
         uses.iter()
             .find(|e| bad(&e.uses))
             .map(|e| e.edge)
@@ -595,17 +634,17 @@ fn topology_error(mesh: &TriMesh) -> OptimiseError {
     if stats.boundary > 0 {
         OptimiseError::NotClosed {
             boundary_edges: stats.boundary,
-            first: first(&|u| u.len() == 1),
+            first: first(|u| u.len() == 1),
         }
     } else if stats.non_manifold > 0 {
         OptimiseError::NonManifold {
             edges: stats.non_manifold,
-            first: first(&|u| u.len() > 2),
+            first: first(|u| u.len() > 2),
         }
     } else {
         OptimiseError::NotOriented {
             edges: stats.inconsistent,
-            first: first(&|u| u.len() == 2 && u[0].1 == u[1].1),
+            first: first(|u| u.len() == 2 && u[0].1 == u[1].1),
         }
     }
 }

@@ -67,16 +67,22 @@ impl OptimiseOptions {
             return bad("schedule", "must name at least one parameter");
         }
         if !self.schedule.iter().all(|&t| t > 0.0 && t < 1.0) {
-            return bad("schedule", "every parameter must lie strictly between 0 and 1");
+            return bad(
+                "schedule",
+                "every parameter must lie strictly between 0 and 1",
+            );
         }
         if !(self.min_gain >= 0.0 && self.min_gain.is_finite()) {
             return bad("min_gain", "must be finite and not negative");
         }
         let g = self.grid;
-        if !(g.cell_per_median_extent > 0.0 && g.cell_per_median_extent.is_finite())
-            || !(g.max_cells_per_triangle >= 1.0 && g.max_cells_per_triangle.is_finite())
-        {
-            return bad("grid", "cell factor must be positive, cells per triangle at least 1");
+        let cell_ok = g.cell_per_median_extent > 0.0 && g.cell_per_median_extent.is_finite();
+        let count_ok = g.max_cells_per_triangle >= 1.0 && g.max_cells_per_triangle.is_finite();
+        if !(cell_ok && count_ok) {
+            return bad(
+                "grid",
+                "cell factor must be positive, cells per triangle at least 1",
+            );
         }
         Ok(())
     }
@@ -133,7 +139,9 @@ pub enum OptimiseError {
         first: Edge,
     },
     /// Some edges have three or more triangles.
-    #[error("the mesh is not edge-manifold: {edges} edges have three or more triangles (first: {first:?})")]
+    #[error(
+        "the mesh is not edge-manifold: {edges} edges have three or more triangles (first: {first:?})"
+    )]
     NonManifold {
         /// Number of such edges.
         edges: usize,
@@ -142,7 +150,9 @@ pub enum OptimiseError {
     },
     /// Some edges are used twice in the same direction: the triangles are not consistently
     /// oriented.
-    #[error("the mesh is not consistently oriented: {edges} edges are used twice in one direction (first: {first:?})")]
+    #[error(
+        "the mesh is not consistently oriented: {edges} edges are used twice in one direction (first: {first:?})"
+    )]
     NotOriented {
         /// Number of such edges.
         edges: usize,

@@ -251,27 +251,71 @@ mod tests {
     #[test]
     fn segment_through_triangle() {
         let t = [UNIT[0], UNIT[1], UNIT[2]];
-        assert!(segment_meets_triangle(v(0.2, 0.2, -1.0), v(0.2, 0.2, 1.0), t));
-        assert!(!segment_meets_triangle(v(0.8, 0.8, -1.0), v(0.8, 0.8, 1.0), t));
+        assert!(segment_meets_triangle(
+            v(0.2, 0.2, -1.0),
+            v(0.2, 0.2, 1.0),
+            t
+        ));
+        assert!(!segment_meets_triangle(
+            v(0.8, 0.8, -1.0),
+            v(0.8, 0.8, 1.0),
+            t
+        ));
         // Ending exactly on the triangle counts; stopping short does not.
-        assert!(segment_meets_triangle(v(0.2, 0.2, 0.0), v(0.2, 0.2, 1.0), t));
+        assert!(segment_meets_triangle(
+            v(0.2, 0.2, 0.0),
+            v(0.2, 0.2, 1.0),
+            t
+        ));
         assert!(!segment_meets_triangle(
             v(0.2, 0.2, f64::from_bits(1)),
             v(0.2, 0.2, 1.0),
             t
         ));
         // Through an edge and through a vertex.
-        assert!(segment_meets_triangle(v(0.5, 0.5, -1.0), v(0.5, 0.5, 1.0), t));
-        assert!(segment_meets_triangle(v(0.0, 0.0, -1.0), v(0.0, 0.0, 1.0), t));
+        assert!(segment_meets_triangle(
+            v(0.5, 0.5, -1.0),
+            v(0.5, 0.5, 1.0),
+            t
+        ));
+        assert!(segment_meets_triangle(
+            v(0.0, 0.0, -1.0),
+            v(0.0, 0.0, 1.0),
+            t
+        ));
         // Coplanar: crossing, inside, outside, touching a vertex.
-        assert!(segment_meets_triangle(v(-1.0, 0.2, 0.0), v(2.0, 0.2, 0.0), t));
-        assert!(segment_meets_triangle(v(0.1, 0.1, 0.0), v(0.2, 0.1, 0.0), t));
-        assert!(!segment_meets_triangle(v(1.0, 1.0, 0.0), v(2.0, 0.5, 0.0), t));
-        assert!(segment_meets_triangle(v(1.0, 0.0, 0.0), v(2.0, 0.5, 0.0), t));
+        assert!(segment_meets_triangle(
+            v(-1.0, 0.2, 0.0),
+            v(2.0, 0.2, 0.0),
+            t
+        ));
+        assert!(segment_meets_triangle(
+            v(0.1, 0.1, 0.0),
+            v(0.2, 0.1, 0.0),
+            t
+        ));
+        assert!(!segment_meets_triangle(
+            v(1.0, 1.0, 0.0),
+            v(2.0, 0.5, 0.0),
+            t
+        ));
+        assert!(segment_meets_triangle(
+            v(1.0, 0.0, 0.0),
+            v(2.0, 0.5, 0.0),
+            t
+        ));
         // Coplanar in a vertical plane (needs another projection).
         let wall = [v(0.0, 0.0, 0.0), v(1.0, 0.0, 0.0), v(0.0, 0.0, 1.0)];
-        assert!(segment_meets_triangle(v(0.2, 0.0, -1.0), v(0.2, 0.0, 0.5), wall));
-        assert!(!segment_meets_triangle(v(0.2, 0.0, 0.9), v(0.9, 0.0, 0.9), wall));
+        assert!(segment_meets_triangle(
+            v(0.2, 0.0, -1.0),
+            v(0.2, 0.0, 0.5),
+            wall
+        ));
+        assert!(!segment_meets_triangle(
+            v(0.2, 0.0, 0.9),
+            v(0.9, 0.0, 0.9),
+            wall
+        ));
     }
 
     #[test]

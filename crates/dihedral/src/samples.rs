@@ -106,7 +106,11 @@ pub fn icosphere(subdivisions: u32, radius: f64) -> TriMesh {
         };
         let old = std::mem::take(&mut mesh.triangles);
         for [a, b, c] in old {
-            let (ab, bc, ca) = (mid(&mut mesh, a, b), mid(&mut mesh, b, c), mid(&mut mesh, c, a));
+            let (ab, bc, ca) = (
+                mid(&mut mesh, a, b),
+                mid(&mut mesh, b, c),
+                mid(&mut mesh, c, a),
+            );
             mesh.triangles
                 .extend([[a, ab, ca], [ab, b, bc], [ca, bc, c], [ab, bc, ca]]);
         }
@@ -150,7 +154,14 @@ pub fn perturb_along_normals(mesh: &mut TriMesh, amplitude: f64, seed: u64) {
 
 /// The core torus with every vertex moved along its normal by up to `relative_noise` times the
 /// mean edge length.
-pub fn noisy_torus(major: f64, minor: f64, n: u32, m: u32, relative_noise: f64, seed: u64) -> TriMesh {
+pub fn noisy_torus(
+    major: f64,
+    minor: f64,
+    n: u32,
+    m: u32,
+    relative_noise: f64,
+    seed: u64,
+) -> TriMesh {
     let mut mesh = strata_core::checks::samples::torus(major, minor, n, m);
     let amplitude = relative_noise * mean_edge_length(&mesh);
     perturb_along_normals(&mut mesh, amplitude, seed);
@@ -280,9 +291,29 @@ pub fn staircase_stack(stack: &StaircaseStack) -> TriMesh {
     for k in 0..stack.slices.len().saturating_sub(1) {
         let (lo, hi) = (&stack.slices[k], &stack.slices[k + 1]);
         let zs = (lo.z, hi.z);
-        join_rings(&mut mesh, &rings[k].0, &rings[k + 1].0, lo.outer[0] > hi.outer[0], false, zs, stack.green_height, ear);
-        if let (Some(a), Some(b), Some(ha), Some(hb)) = (&rings[k].1, &rings[k + 1].1, lo.hole, hi.hole) {
-            join_rings(&mut mesh, a, b, ha[0] > hb[0], true, zs, stack.green_height, ear);
+        join_rings(
+            &mut mesh,
+            &rings[k].0,
+            &rings[k + 1].0,
+            lo.outer[0] > hi.outer[0],
+            false,
+            zs,
+            stack.green_height,
+            ear,
+        );
+        if let (Some(a), Some(b), Some(ha), Some(hb)) =
+            (&rings[k].1, &rings[k + 1].1, lo.hole, hi.hole)
+        {
+            join_rings(
+                &mut mesh,
+                a,
+                b,
+                ha[0] > hb[0],
+                true,
+                zs,
+                stack.green_height,
+                ear,
+            );
         }
     }
     for (end, up) in [(0, false), (stack.slices.len().saturating_sub(1), true)] {
@@ -336,14 +367,16 @@ fn join_rings(
     ear: f64,
 ) {
     let flat = |v: u32| mesh.positions[v as usize].truncate();
-    let same = lower.len() == upper.len() && lower.iter().zip(upper).all(|(&a, &b)| flat(a) == flat(b));
+    let same =
+        lower.len() == upper.len() && lower.iter().zip(upper).all(|(&a, &b)| flat(a) == flat(b));
     if same {
         let n = lower.len();
         for i in 0..n {
             let (l0, l1, u0, u1) = (lower[i], lower[(i + 1) % n], upper[i], upper[(i + 1) % n]);
             let quad = [[l0, l1, u1], [l0, u1, u0]];
             for t in quad {
-                mesh.triangles.push(if hole { [t[0], t[2], t[1]] } else { t });
+                mesh.triangles
+                    .push(if hole { [t[0], t[2], t[1]] } else { t });
             }
         }
         return;
@@ -367,7 +400,12 @@ fn join_rings(
 /// A triangulation of the region between the star-shaped rings `outer` and `inner` (indices
 /// into `points`, both counter-clockwise around the origin): ears at short convex corners of
 /// either ring, then rungs merged by angle. Triangles are counter-clockwise.
-fn band_triangulation(points: &[DVec2], outer: &[usize], inner: &[usize], ear: f64) -> Vec<[usize; 3]> {
+fn band_triangulation(
+    points: &[DVec2],
+    outer: &[usize],
+    inner: &[usize],
+    ear: f64,
+) -> Vec<[usize; 3]> {
     let mut triangles = Vec::new();
     let outer = cut_ears(points, outer, inner, ear, true, &mut triangles);
     let inner = cut_ears(points, inner, &outer, ear, false, &mut triangles);
@@ -436,12 +474,19 @@ fn zip_by_angle(points: &[DVec2], outer: &[usize], inner: &[usize]) -> Vec<[usiz
     // A rung is usable when it meets no ring edge except at its own ends.
     let clear = |x: usize, y: usize| {
         ring_edges.iter().all(|&(u, w)| {
-            u == x || u == y || w == x || w == y
+            u == x
+                || u == y
+                || w == x
+                || w == y
                 || !segments_meet_2d(points[x], points[y], points[u], points[w])
         })
     };
     let rotate = |ring: &[usize], first: usize| -> Vec<usize> {
-        ring[first..].iter().chain(&ring[..first]).copied().collect()
+        ring[first..]
+            .iter()
+            .chain(&ring[..first])
+            .copied()
+            .collect()
     };
     let first_outer = (0..outer.len())
         .min_by(|&x, &y| angle(outer[x]).total_cmp(&angle(outer[y])))
@@ -530,12 +575,16 @@ fn lift_region(
     for (&(a, b), &count) in &uses {
         if count == 2 {
             let m = (points[a] + points[b]) * 0.5;
-            green.insert((a, b), mesh.push_vertex(m.extend(green_z), VertexClass::Steiner));
+            green.insert(
+                (a, b),
+                mesh.push_vertex(m.extend(green_z), VertexClass::Steiner),
+            );
         }
     }
     for t in triangles {
         let v = t.map(|i| ids[i]);
-        let mid: [Option<u32>; 3] = [0, 1, 2].map(|s| green.get(&key(t[s], t[(s + 1) % 3])).copied());
+        let mid: [Option<u32>; 3] =
+            [0, 1, 2].map(|s| green.get(&key(t[s], t[(s + 1) % 3])).copied());
         let mut out: Vec<[u32; 3]> = Vec::new();
         match mid.iter().filter(|m| m.is_some()).count() {
             0 => out.push(v),
@@ -547,7 +596,9 @@ fn lift_region(
             }
             2 => {
                 // Edges s and s + 1 have midpoints; edge s + 2 is on the boundary.
-                let s = (0..3).find(|&s| mid[s].is_none()).map_or(0, |b| (b + 1) % 3);
+                let s = (0..3)
+                    .find(|&s| mid[s].is_none())
+                    .map_or(0, |b| (b + 1) % 3);
                 let (m0, m1) = (mid[s].unwrap_or(v[s]), mid[(s + 1) % 3].unwrap_or(v[s]));
                 let (a, b, c) = (v[s], v[(s + 1) % 3], v[(s + 2) % 3]);
                 out.push([m0, b, m1]);
@@ -566,7 +617,8 @@ fn lift_region(
             }
         }
         for tri in out {
-            mesh.triangles.push(if flip { [tri[0], tri[2], tri[1]] } else { tri });
+            mesh.triangles
+                .push(if flip { [tri[0], tri[2], tri[1]] } else { tri });
         }
     }
 }
@@ -602,7 +654,15 @@ pub fn tent(base: &[DVec2], z: f64, height: f64, green_height: f64) -> TriMesh {
     for t in &triangles {
         mesh.triangles.push([ids[t[0]], ids[t[2]], ids[t[1]]]);
     }
-    lift_region(&mut mesh, base, &ids, &triangles, (z, z + height), green_height, false);
+    lift_region(
+        &mut mesh,
+        base,
+        &ids,
+        &triangles,
+        (z, z + height),
+        green_height,
+        false,
+    );
     mesh
 }
 
@@ -621,7 +681,13 @@ pub fn random_convex_polygon(n: usize, axes: [f64; 2], seed: u64) -> Vec<DVec2> 
 
 /// A staircase stack of slices `spacing` apart whose outlines (and holes) have the given radii
 /// in pixels (`ry = aspect · rx`).
-pub fn staircase_radii(outer: &[f64], holes: Option<&[f64]>, aspect: f64, spacing: f64, pixel: f64) -> StaircaseStack {
+pub fn staircase_radii(
+    outer: &[f64],
+    holes: Option<&[f64]>,
+    aspect: f64,
+    spacing: f64,
+    pixel: f64,
+) -> StaircaseStack {
     StaircaseStack {
         slices: outer
             .iter()
@@ -648,7 +714,13 @@ pub fn staircase_radii(outer: &[f64], holes: Option<&[f64]>, aspect: f64, spacin
 /// - `perturbed icosphere`: 1280 triangles, normal noise up to 0.5 edge lengths;
 /// - `noisy torus`: the core torus 64 × 32, normal noise up to 0.5 edge lengths.
 pub fn fixtures() -> Vec<(&'static str, TriMesh)> {
-    let ellipsoid = staircase_radii(&[6.0, 10.0, 13.0, 15.0, 15.0, 13.0, 10.0, 6.0], None, 0.8, 2.5, 1.0);
+    let ellipsoid = staircase_radii(
+        &[6.0, 10.0, 13.0, 15.0, 15.0, 13.0, 10.0, 6.0],
+        None,
+        0.8,
+        2.5,
+        1.0,
+    );
     let torus = staircase_radii(
         &[24.0, 30.0, 34.0, 34.0, 30.0, 24.0],
         Some(&[14.0, 9.0, 6.0, 6.0, 9.0, 14.0]),
@@ -659,7 +731,10 @@ pub fn fixtures() -> Vec<(&'static str, TriMesh)> {
     vec![
         ("staircase ellipsoid", staircase_stack(&ellipsoid)),
         ("staircase torus", staircase_stack(&torus)),
-        ("tent", tent(&random_convex_polygon(32, [5.0, 1.0], 11), 0.0, 3.0, 0.5)),
+        (
+            "tent",
+            tent(&random_convex_polygon(32, [5.0, 1.0], 11), 0.0, 3.0, 0.5),
+        ),
         ("perturbed icosphere", noisy_icosphere(3, 1.0, 0.5, 5)),
         ("noisy torus", noisy_torus(3.0, 1.0, 64, 32, 0.5, 5)),
     ]
@@ -675,7 +750,10 @@ mod tests {
         let ring = digital_ellipse(3.0, 3.0);
         // Rows of 3, 3, 2 pixels right of the axis above it (and mirrored): a run at x = 3 from
         // y = -2 to 2, then one step in each corner.
-        assert!(ring.iter().all(|p| p.x.fract() == 0.0 && p.y.fract() == 0.0));
+        assert!(
+            ring.iter()
+                .all(|p| p.x.fract() == 0.0 && p.y.fract() == 0.0)
+        );
         assert_eq!(strata_core::signed_area2(&ring), 2.0 * 32.0);
         assert_eq!(ring.len(), 12);
         assert!(ring.contains(&DVec2::new(3.0, 2.0)) && ring.contains(&DVec2::new(2.0, 3.0)));
@@ -687,10 +765,26 @@ mod tests {
     fn samples_are_valid_solids() {
         let stack = StaircaseStack {
             slices: vec![
-                StackSlice { z: 0.0, outer: [6.0, 5.0], hole: None },
-                StackSlice { z: 2.0, outer: [9.3, 8.0], hole: None },
-                StackSlice { z: 4.0, outer: [9.3, 8.0], hole: None },
-                StackSlice { z: 6.0, outer: [5.5, 4.5], hole: None },
+                StackSlice {
+                    z: 0.0,
+                    outer: [6.0, 5.0],
+                    hole: None,
+                },
+                StackSlice {
+                    z: 2.0,
+                    outer: [9.3, 8.0],
+                    hole: None,
+                },
+                StackSlice {
+                    z: 4.0,
+                    outer: [9.3, 8.0],
+                    hole: None,
+                },
+                StackSlice {
+                    z: 6.0,
+                    outer: [5.5, 4.5],
+                    hole: None,
+                },
             ],
             pixel: 1.0,
             green_height: 0.5,
@@ -698,10 +792,26 @@ mod tests {
         };
         let torus_stack = StaircaseStack {
             slices: vec![
-                StackSlice { z: 0.0, outer: [12.0, 12.0], hole: Some([7.0, 7.0]) },
-                StackSlice { z: 2.0, outer: [15.0, 15.0], hole: Some([4.5, 4.5]) },
-                StackSlice { z: 4.0, outer: [15.0, 15.0], hole: Some([4.5, 4.5]) },
-                StackSlice { z: 6.0, outer: [12.0, 12.0], hole: Some([7.0, 7.0]) },
+                StackSlice {
+                    z: 0.0,
+                    outer: [12.0, 12.0],
+                    hole: Some([7.0, 7.0]),
+                },
+                StackSlice {
+                    z: 2.0,
+                    outer: [15.0, 15.0],
+                    hole: Some([4.5, 4.5]),
+                },
+                StackSlice {
+                    z: 4.0,
+                    outer: [15.0, 15.0],
+                    hole: Some([4.5, 4.5]),
+                },
+                StackSlice {
+                    z: 6.0,
+                    outer: [12.0, 12.0],
+                    hole: Some([7.0, 7.0]),
+                },
             ],
             pixel: 0.5,
             green_height: 0.5,
@@ -724,7 +834,13 @@ mod tests {
             assert_eq!(check.non_manifold_vertices, 0, "{name}");
             let bad = crate::self_intersections(&mesh);
             for [t, u] in bad.iter().take(4) {
-                eprintln!("{name}: {t} {:?} {:?} / {u} {:?} {:?}", mesh.triangles[*t as usize], mesh.corners(*t as usize), mesh.triangles[*u as usize], mesh.corners(*u as usize));
+                eprintln!(
+                    "{name}: {t} {:?} {:?} / {u} {:?} {:?}",
+                    mesh.triangles[*t as usize],
+                    mesh.corners(*t as usize),
+                    mesh.triangles[*u as usize],
+                    mesh.corners(*u as usize)
+                );
             }
             assert!(bad.is_empty(), "{name}: {} pairs", bad.len());
         }

@@ -10,7 +10,9 @@ use strata_core::checks::samples::{cuboid, torus};
 use strata_core::checks::{check_mesh, edge_uses};
 use strata_core::{DVec3, TriMesh, VertexClass};
 use strata_dihedral::samples::{self, fixtures};
-use strata_dihedral::{OptimiseError, OptimiseOptions, Optimiser, measure, optimise};
+use strata_dihedral::{
+    DihedralStats, OptimiseError, OptimiseOptions, Optimiser, measure, optimise,
+};
 
 /// The paper's figure: the mean dihedral angle of 3095 edges rose by 6.791177°.
 const PAPER_GAIN_DEG: f64 = 6.791177;
@@ -27,7 +29,10 @@ fn fixture(name: &str) -> TriMesh {
 fn every_fixture_keeps_the_invariants_after_every_pass() {
     for (name, mut mesh) in fixtures() {
         let passes = optimise_checking_every_pass(&mut mesh, &OptimiseOptions::default());
-        assert!(passes.iter().map(Vec::len).sum::<usize>() > 0, "{name}: nothing improved");
+        assert!(
+            passes.iter().map(Vec::len).sum::<usize>() > 0,
+            "{name}: nothing improved"
+        );
     }
 }
 
@@ -41,9 +46,15 @@ fn staircase_and_torus_fixtures_beat_the_paper() {
             report.before.min_deg,
             report.after.min_deg
         );
-        assert!(report.worst_10pct_gain_deg() > PAPER_GAIN_DEG, "{name}:\n{report}");
+        assert!(
+            report.worst_10pct_gain_deg() > PAPER_GAIN_DEG,
+            "{name}:\n{report}"
+        );
         // Also when the worst 10 % are counted over as many edges as before.
-        assert!(report.worst_same_count_gain_deg() > PAPER_GAIN_DEG, "{name}:\n{report}");
+        assert!(
+            report.worst_same_count_gain_deg() > PAPER_GAIN_DEG,
+            "{name}:\n{report}"
+        );
         assert!(!report.unlocked);
         // The solid barely changes.
         let dv = (report.volume_after - report.volume_before).abs() / report.volume_before;
@@ -54,7 +65,10 @@ fn staircase_and_torus_fixtures_beat_the_paper() {
 #[test]
 fn the_minimum_never_falls_on_any_fixture() {
     for (name, mesh) in fixtures() {
-        let (report, _) = measure(&mesh, &OptimiseOptions::default()).expect("valid");
+        let (report, out) = measure(&mesh, &OptimiseOptions::default()).expect("valid");
+        // The report's figures are the core checks' angles.
+        assert_eq!(report.before, DihedralStats::of_mesh(&mesh), "{name}");
+        assert_eq!(report.after, DihedralStats::of_mesh(&out), "{name}");
         assert!(report.after.min_deg >= report.before.min_deg, "{name}");
         assert_eq!(report.steiner_added, report.edges_improved);
         assert_eq!(report.passes, report.per_pass.len());
@@ -78,7 +92,10 @@ fn steiner_points_lie_on_the_papers_segment() {
         assert_eq!(pk, pc * m.t + pd * (1.0 - m.t));
         // Larger t is closer to the removed edge's midpoint.
         assert!(pk.distance(pc) <= pd.distance(pc) * (1.0 - m.t) * (1.0 + 1e-12));
-        assert_eq!(optimiser.mesh().classes[m.steiner as usize], VertexClass::Optimiser);
+        assert_eq!(
+            optimiser.mesh().classes[m.steiner as usize],
+            VertexClass::Optimiser
+        );
     }
 }
 
@@ -89,9 +106,16 @@ fn contour_edges_are_locked_unless_asked_otherwise() {
     assert!(!contours.is_empty());
     let (locked, out) = measure(&mesh, &OptimiseOptions::default()).expect("valid");
     assert!(!locked.unlocked);
-    assert!(locked.per_pass[0].edges_locked > 0, "some sharp edges are contour edges");
+    assert!(
+        locked.per_pass[0].edges_locked > 0,
+        "some sharp edges are contour edges"
+    );
     let edges = edge_uses(&out);
-    assert!(contours.iter().all(|e| edges.binary_search_by(|u| u.edge.cmp(e)).is_ok()));
+    assert!(
+        contours
+            .iter()
+            .all(|e| edges.binary_search_by(|u| u.edge.cmp(e)).is_ok())
+    );
 
     let free = OptimiseOptions {
         lock_contours: false,
@@ -178,52 +202,105 @@ fn bad_meshes_are_refused_and_left_alone() {
     let refuse = |mut mesh: TriMesh| {
         let copy = mesh.clone();
         let err = optimise(&mut mesh, &options).expect_err("refused");
-        assert_eq!(mesh_hash(&mesh), mesh_hash(&copy), "an error must leave the mesh unchanged");
+        assert_eq!(
+            mesh_hash(&mesh),
+            mesh_hash(&copy),
+            "an error must leave the mesh unchanged"
+        );
         err
     };
 
     let mut holed = cube.clone();
     holed.triangles.pop();
-    assert!(matches!(refuse(holed), OptimiseError::NotClosed { boundary_edges: 3, .. }));
+    assert!(matches!(
+        refuse(holed),
+        OptimiseError::NotClosed {
+            boundary_edges: 3,
+            ..
+        }
+    ));
 
     let mut fin = cube.clone();
     let extra = fin.push_vertex(DVec3::new(0.5, -1.0, 0.5), VertexClass::Steiner);
     fin.triangles.push([0, 1, extra]);
     fin.triangles.push([1, 0, extra]);
-    assert!(matches!(refuse(fin), OptimiseError::NonManifold { edges: 1, first: [0, 1] }));
+    assert!(matches!(
+        refuse(fin),
+        OptimiseError::NonManifold {
+            edges: 1,
+            first: [0, 1]
+        }
+    ));
 
     let mut flipped = cube.clone();
     flipped.triangles[3].swap(0, 1);
-    assert!(matches!(refuse(flipped), OptimiseError::NotOriented { edges: 3, .. }));
+    assert!(matches!(
+        refuse(flipped),
+        OptimiseError::NotOriented { edges: 3, .. }
+    ));
 
     let mut classes = cube.clone();
     classes.classes.pop();
-    assert!(matches!(refuse(classes), OptimiseError::ClassCount { positions: 8, classes: 7 }));
+    assert!(matches!(
+        refuse(classes),
+        OptimiseError::ClassCount {
+            positions: 8,
+            classes: 7
+        }
+    ));
 
     let mut out_of_range = cube.clone();
     out_of_range.triangles[5][1] = 99;
     assert!(matches!(
         refuse(out_of_range),
-        OptimiseError::VertexOutOfRange { triangle: 5, vertex: 99, vertices: 8 }
+        OptimiseError::VertexOutOfRange {
+            triangle: 5,
+            vertex: 99,
+            vertices: 8
+        }
     ));
 
     let mut repeated = cube.clone();
     repeated.triangles[2] = [1, 1, 2];
-    assert!(matches!(refuse(repeated), OptimiseError::RepeatedVertex { triangle: 2 }));
+    assert!(matches!(
+        refuse(repeated),
+        OptimiseError::RepeatedVertex { triangle: 2 }
+    ));
 
     let mut nan = cube.clone();
     nan.positions[4].y = f64::NAN;
-    assert!(matches!(refuse(nan), OptimiseError::NonFinite { vertex: 4 }));
+    assert!(matches!(
+        refuse(nan),
+        OptimiseError::NonFinite { vertex: 4 }
+    ));
 
     for bad in [
-        OptimiseOptions { target_angle: 0.0, ..OptimiseOptions::default() },
-        OptimiseOptions { target_angle: 4.0, ..OptimiseOptions::default() },
-        OptimiseOptions { schedule: vec![], ..OptimiseOptions::default() },
-        OptimiseOptions { schedule: vec![0.5, 1.0], ..OptimiseOptions::default() },
-        OptimiseOptions { min_gain: -1.0, ..OptimiseOptions::default() },
+        OptimiseOptions {
+            target_angle: 0.0,
+            ..OptimiseOptions::default()
+        },
+        OptimiseOptions {
+            target_angle: 4.0,
+            ..OptimiseOptions::default()
+        },
+        OptimiseOptions {
+            schedule: vec![],
+            ..OptimiseOptions::default()
+        },
+        OptimiseOptions {
+            schedule: vec![0.5, 1.0],
+            ..OptimiseOptions::default()
+        },
+        OptimiseOptions {
+            min_gain: -1.0,
+            ..OptimiseOptions::default()
+        },
     ] {
         let mut mesh = cube.clone();
-        assert!(matches!(optimise(&mut mesh, &bad), Err(OptimiseError::InvalidOption { .. })));
+        assert!(matches!(
+            optimise(&mut mesh, &bad),
+            Err(OptimiseError::InvalidOption { .. })
+        ));
         assert_eq!(mesh, cube);
     }
 }
@@ -247,7 +324,10 @@ fn more_passes_never_lose_ground() {
     let mesh = samples::noisy_icosphere(2, 1.0, 0.6, 3);
     let mut previous = None;
     for passes in 1..=4 {
-        let options = OptimiseOptions { max_passes: passes, ..OptimiseOptions::default() };
+        let options = OptimiseOptions {
+            max_passes: passes,
+            ..OptimiseOptions::default()
+        };
         let (report, _) = measure(&mesh, &options).expect("valid");
         if let Some(min) = previous {
             assert!(report.after.min_deg >= min);
@@ -260,9 +340,14 @@ fn more_passes_never_lose_ground() {
 fn in_tetrahedron(p: DVec3, [a, b, c, d]: [DVec3; 4]) -> bool {
     let vol = |p: DVec3, q: DVec3, r: DVec3, s: DVec3| (q - p).dot((r - p).cross(s - p));
     let whole = vol(a, b, c, d);
-    [vol(p, b, c, d), vol(a, p, c, d), vol(a, b, p, d), vol(a, b, c, p)]
-        .iter()
-        .all(|&v| v * whole > 0.0)
+    [
+        vol(p, b, c, d),
+        vol(a, p, c, d),
+        vol(a, b, p, d),
+        vol(a, b, c, p),
+    ]
+    .iter()
+    .all(|&v| v * whole > 0.0)
 }
 
 #[test]
@@ -271,7 +356,10 @@ fn a_move_never_swallows_or_cuts_another_part_of_the_mesh() {
     let base = fixture("tent");
     let (_, _) = measure(&base, &options).expect("valid");
     let mut first = base.clone();
-    let moves = Optimiser::new(&mut first, &options).expect("valid").run_pass().moves;
+    let moves = Optimiser::new(&mut first, &options)
+        .expect("valid")
+        .run_pass()
+        .moves;
     let m = moves[0];
     let p = |v: u32| first.positions[v as usize];
     let swept = [p(m.edge[0]), p(m.edge[1]), p(m.opposite[0]), p(m.steiner)];
@@ -298,7 +386,11 @@ fn a_move_never_swallows_or_cuts_another_part_of_the_mesh() {
         }
         assert!(check_mesh(&mesh).components == 2, "{what}");
         let _ = first.positions.len();
-        assert_ne!(again.map(|o| o.t), Some(m.t), "{what}: the same candidate was accepted");
+        assert_ne!(
+            again.map(|o| o.t),
+            Some(m.t),
+            "{what}: the same candidate was accepted"
+        );
     }
 }
 
@@ -334,7 +426,10 @@ fn a_move_never_pushes_the_surface_through_a_triangle() {
     let options = OptimiseOptions::default();
     let base = fixture("tent");
     let mut first = base.clone();
-    let moves = Optimiser::new(&mut first, &options).expect("valid").run_pass().moves;
+    let moves = Optimiser::new(&mut first, &options)
+        .expect("valid")
+        .run_pass()
+        .moves;
     let p = |v: u32| first.positions[v as usize];
     // A needle parallel to a removed edge through its swept region: it never meets the old
     // faces (it is parallel to both), its vertices lie outside the tetrahedron i j a b, and
@@ -346,12 +441,16 @@ fn a_move_never_pushes_the_surface_through_a_triangle() {
         let centre = (pi + pj + p(m.opposite[0]) + p(m.steiner)) / 4.0;
         let d = pj - pi;
         let width = d.length() * 1e-4;
-        let Some(stick) = [0.6, 0.8, 1.0, 1.5].into_iter().map(|s| needle(centre - d * s, centre + d * s, width)).find(|n| {
-            let mut mesh = base.clone();
-            mesh.append(n);
-            n.positions.iter().all(|&q| !in_tetrahedron(q, tet))
-                && strata_dihedral::self_intersections(&mesh).is_empty()
-        }) else {
+        let Some(stick) = [0.6, 0.8, 1.0, 1.5]
+            .into_iter()
+            .map(|s| needle(centre - d * s, centre + d * s, width))
+            .find(|n| {
+                let mut mesh = base.clone();
+                mesh.append(n);
+                n.positions.iter().all(|&q| !in_tetrahedron(q, tet))
+                    && strata_dihedral::self_intersections(&mesh).is_empty()
+            })
+        else {
             continue;
         };
         planted += 1;

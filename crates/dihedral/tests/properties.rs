@@ -162,9 +162,18 @@ proptest! {
 fn generators_are_mostly_usable() {
     // The properties skip invalid inputs; make sure they are not skipping everything.
     let usable_count = (0..8u64)
-        .filter(|&s| usable(&tent(&random_convex_polygon(12, [4.0, 1.0], s), 0.0, 2.0, 0.5)))
+        .filter(|&s| {
+            usable(&tent(
+                &random_convex_polygon(12, [4.0, 1.0], s),
+                0.0,
+                2.0,
+                0.5,
+            ))
+        })
         .count()
-        + (0..8u64).filter(|&s| usable(&noisy_icosphere(2, 1.0, 0.5, s))).count();
+        + (0..8u64)
+            .filter(|&s| usable(&noisy_icosphere(2, 1.0, 0.5, s)))
+            .count();
     assert!(usable_count >= 14, "{usable_count} of 16");
     let _ = PI;
 }

@@ -1,4 +1,5 @@
-//! Invariant checks shared by the optimiser's test suites.
+//! Invariant checks shared by the optimiser's test suites (each suite uses a part of them).
+#![allow(dead_code)]
 
 use std::collections::BTreeMap;
 
@@ -43,7 +44,10 @@ fn angle_map(mesh: &TriMesh) -> BTreeMap<Edge, f64> {
 /// Runs the optimiser pass by pass on `mesh` and asserts the invariants 1–2 after every
 /// pass. The input must be a valid solid free of self-intersections. Returns the passes'
 /// moves.
-pub fn optimise_checking_every_pass(mesh: &mut TriMesh, options: &OptimiseOptions) -> Vec<Vec<Move>> {
+pub fn optimise_checking_every_pass(
+    mesh: &mut TriMesh,
+    options: &OptimiseOptions,
+) -> Vec<Vec<Move>> {
     let original = mesh.clone();
     let check0 = check_mesh(mesh);
     assert!(check0.is_valid_solid(), "input {check0:?}");
@@ -56,8 +60,14 @@ pub fn optimise_checking_every_pass(mesh: &mut TriMesh, options: &OptimiseOption
         let pass = optimiser.run_pass();
         let after = optimiser.mesh();
         assert_eq!(pass.moves.len(), pass.stats.edges_improved);
-        assert_eq!(after.vertex_count(), before.vertex_count() + pass.moves.len());
-        assert_eq!(after.triangle_count(), before.triangle_count() + 2 * pass.moves.len());
+        assert_eq!(
+            after.vertex_count(),
+            before.vertex_count() + pass.moves.len()
+        );
+        assert_eq!(
+            after.triangle_count(),
+            before.triangle_count() + 2 * pass.moves.len()
+        );
 
         // Closed, manifold, oriented, same topology, nothing degenerate or pinched added.
         let check = check_mesh(after);
@@ -68,18 +78,32 @@ pub fn optimise_checking_every_pass(mesh: &mut TriMesh, options: &OptimiseOption
         assert_eq!(check.non_manifold_vertices, check0.non_manifold_vertices);
         assert_eq!(check.degenerate_triangles, 0);
         assert_eq!(check.unused_vertices, 0);
-        assert!(self_intersections(after).is_empty(), "a pass made the surface self-intersect");
+        assert!(
+            self_intersections(after).is_empty(),
+            "a pass made the surface self-intersect"
+        );
 
         // No vertex moved; new ones are optimiser vertices.
-        assert_eq!(&after.positions[..original.vertex_count()], &original.positions[..]);
-        assert_eq!(&after.classes[..original.vertex_count()], &original.classes[..]);
-        assert!(after.classes[original.vertex_count()..]
-            .iter()
-            .all(|&c| c == VertexClass::Optimiser));
+        assert_eq!(
+            &after.positions[..original.vertex_count()],
+            &original.positions[..]
+        );
+        assert_eq!(
+            &after.classes[..original.vertex_count()],
+            &original.classes[..]
+        );
+        assert!(
+            after.classes[original.vertex_count()..]
+                .iter()
+                .all(|&c| c == VertexClass::Optimiser)
+        );
         if options.lock_contours {
             let now = edge_uses(after);
             for e in &contours {
-                assert!(now.binary_search_by(|u| u.edge.cmp(e)).is_ok(), "contour edge {e:?} removed");
+                assert!(
+                    now.binary_search_by(|u| u.edge.cmp(e)).is_ok(),
+                    "contour edge {e:?} removed"
+                );
             }
         }
 
@@ -92,7 +116,10 @@ pub fn optimise_checking_every_pass(mesh: &mut TriMesh, options: &OptimiseOption
             let site = [m.edge[0], m.edge[1], m.opposite[0], m.opposite[1]];
             let later = pass.moves.iter().filter(|o| o.steiner < m.steiner);
             for o in later {
-                assert!(!site.contains(&o.steiner), "a face made in this pass was split again");
+                assert!(
+                    !site.contains(&o.steiner),
+                    "a face made in this pass was split again"
+                );
             }
         }
         assert_faces_disjoint(&pass.moves);
@@ -151,7 +178,9 @@ fn assert_touched_minimum_rises(before: &TriMesh, after: &TriMesh, moves: &[Move
             entry.0 = entry.0.min(old[e]);
         }
         for e in a {
-            let angle = *new.get(e).expect("every edge a move leaves exists afterwards");
+            let angle = *new
+                .get(e)
+                .expect("every edge a move leaves exists afterwards");
             entry.1 = entry.1.min(angle);
         }
     }
