@@ -464,28 +464,15 @@ impl<'m> Optimiser<'m> {
         let swept_box = bounding_box(&[pi, pj, pa, pb]);
         // The faces of the tetrahedron i j a b (which holds the new triangles and the swept
         // region), each with the orientation its fourth corner has, i.e. "inside".
-        let faces = [
+        let corners = [pi, pj, pa, pb];
+        let faces = [[0, 1, 2, 3], [0, 1, 3, 2], [0, 2, 3, 1], [1, 2, 3, 0]].map(|[x, y, z, o]| {
+            let (p, q, r) = (corners[x], corners[y], corners[z]);
             (
-                [site.i, site.j, site.a],
-                [pi, pj, pa],
-                orient3d(pi, pj, pa, pb),
-            ),
-            (
-                [site.i, site.j, site.b],
-                [pi, pj, pb],
-                orient3d(pi, pj, pb, pa),
-            ),
-            (
-                [site.i, site.a, site.b],
-                [pi, pa, pb],
-                orient3d(pi, pa, pb, pj),
-            ),
-            (
-                [site.j, site.a, site.b],
-                [pj, pa, pb],
-                orient3d(pj, pa, pb, pi),
-            ),
-        ];
+                [site_vertices[x], site_vertices[y], site_vertices[z]],
+                [p, q, r],
+                orient3d(p, q, r, corners[o]),
+            )
+        });
         // A neighbour whose vertices are all corners of one face or strictly outside that
         // face's plane meets the tetrahedron only in the corners (and edge) it shares with it,
         // where every contact with the new triangles is a shared vertex or edge: harmless.

@@ -763,60 +763,14 @@ mod tests {
 
     #[test]
     fn samples_are_valid_solids() {
-        let stack = StaircaseStack {
-            slices: vec![
-                StackSlice {
-                    z: 0.0,
-                    outer: [6.0, 5.0],
-                    hole: None,
-                },
-                StackSlice {
-                    z: 2.0,
-                    outer: [9.3, 8.0],
-                    hole: None,
-                },
-                StackSlice {
-                    z: 4.0,
-                    outer: [9.3, 8.0],
-                    hole: None,
-                },
-                StackSlice {
-                    z: 6.0,
-                    outer: [5.5, 4.5],
-                    hole: None,
-                },
-            ],
-            pixel: 1.0,
-            green_height: 0.5,
-            ear_pixels: 1.5,
-        };
-        let torus_stack = StaircaseStack {
-            slices: vec![
-                StackSlice {
-                    z: 0.0,
-                    outer: [12.0, 12.0],
-                    hole: Some([7.0, 7.0]),
-                },
-                StackSlice {
-                    z: 2.0,
-                    outer: [15.0, 15.0],
-                    hole: Some([4.5, 4.5]),
-                },
-                StackSlice {
-                    z: 4.0,
-                    outer: [15.0, 15.0],
-                    hole: Some([4.5, 4.5]),
-                },
-                StackSlice {
-                    z: 6.0,
-                    outer: [12.0, 12.0],
-                    hole: Some([7.0, 7.0]),
-                },
-            ],
-            pixel: 0.5,
-            green_height: 0.5,
-            ear_pixels: 1.5,
-        };
+        let stack = staircase_radii(&[6.0, 9.3, 9.3, 5.5], None, 0.85, 2.0, 1.0);
+        let torus_stack = staircase_radii(
+            &[12.0, 15.0, 15.0, 12.0],
+            Some(&[7.0, 4.5, 4.5, 7.0]),
+            1.0,
+            2.0,
+            0.5,
+        );
         let base = random_convex_polygon(24, [5.0, 1.0], 7);
         for (name, mesh, genus) in [
             ("stack", staircase_stack(&stack), 0),

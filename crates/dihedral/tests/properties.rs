@@ -15,8 +15,7 @@ use proptest::test_runner::{Config, RngSeed};
 use strata_core::TriMesh;
 use strata_core::checks::check_mesh;
 use strata_dihedral::samples::{
-    StackSlice, StaircaseStack, noisy_icosphere, noisy_torus, random_convex_polygon,
-    staircase_stack, tent,
+    noisy_icosphere, noisy_torus, random_convex_polygon, staircase_radii, staircase_stack, tent,
 };
 use strata_dihedral::{OptimiseOptions, self_intersections};
 
@@ -112,16 +111,7 @@ proptest! {
         spacing in 0.5..3.0f64,
         options in options(),
     ) {
-        let stack = StaircaseStack {
-            slices: outer
-                .iter()
-                .enumerate()
-                .map(|(k, &r)| StackSlice { z: k as f64 * spacing, outer: [r, r * aspect], hole: None })
-                .collect(),
-            pixel: 1.0,
-            green_height: 0.5,
-            ear_pixels: 1.5,
-        };
+        let stack = staircase_radii(&outer, None, aspect, spacing, 1.0);
         let mut mesh = staircase_stack(&stack);
         prop_assume!(usable(&mesh));
         optimise_checking_every_pass(&mut mesh, &options);
@@ -138,20 +128,9 @@ proptest! {
     ) {
         // Outline R + w and hole R - w: both change by the same steps of 2.5 pixels or more.
         let major = half_widths.iter().copied().fold(0.0, f64::max) + 4.0;
-        let stack = StaircaseStack {
-            slices: half_widths
-                .iter()
-                .enumerate()
-                .map(|(k, &w)| StackSlice {
-                    z: k as f64 * spacing,
-                    outer: [major + w; 2],
-                    hole: Some([major - w; 2]),
-                })
-                .collect(),
-            pixel: 1.0,
-            green_height: 0.5,
-            ear_pixels: 1.5,
-        };
+        let outer: Vec<f64> = half_widths.iter().map(|w| major + w).collect();
+        let holes: Vec<f64> = half_widths.iter().map(|w| major - w).collect();
+        let stack = staircase_radii(&outer, Some(&holes), 1.0, spacing, 1.0);
         let mut mesh = staircase_stack(&stack);
         prop_assume!(usable(&mesh));
         optimise_checking_every_pass(&mut mesh, &options);
