@@ -13,8 +13,9 @@ use strata_core::{
 };
 use strata_stcc::{StccOptions, triangulate_plain, triangulate_region};
 
-/// A star-shaped ring of `n` vertices (a wavy outline with per-vertex noise), snapped to a binary
-/// grid, coloured in alternating chains of 1–64 edges.
+/// A star-shaped ring of `n` vertices (a wavy outline with radial noise of about two vertex
+/// spacings, like a traced contour), snapped to a binary grid, coloured in alternating chains of
+/// 1–64 edges.
 fn region(n: usize) -> ColouredPolygon {
     let mut state = 0x2545_f491_4f6c_dd1d_u64;
     let mut next = move || {
@@ -30,7 +31,7 @@ fn region(n: usize) -> ColouredPolygon {
     let mut chain_left = 0;
     for k in 0..n {
         let theta = std::f64::consts::TAU * k as f64 / n as f64;
-        let r = 1.0 + 0.2 * (5.0 * theta).sin() + 0.05 * next();
+        let r = 1.0 + 0.2 * (5.0 * theta).sin() + 2.0 * std::f64::consts::TAU / n as f64 * next();
         let p = (DVec2::from_angle(theta) * r / unit).round() * unit;
         if chain_left == 0 {
             colour = if colour == Colour::Blue { Colour::Red } else { Colour::Blue };

@@ -1,7 +1,7 @@
 //! T1: spade's constrained Delaunay triangulation of one region, restricted to the region's
 //! inside, as plain index arrays.
 
-use spade::handles::FixedVertexHandle;
+use spade::handles::{FixedDirectedEdgeHandle, FixedFaceHandle, FixedVertexHandle, InnerTag};
 use spade::{ConstrainedDelaunayTriangulation, InsertionError, Point2, Triangulation};
 use strata_core::{
     Colour, ColouredPolygon, DVec2, RegionTriangle, RegionTriangulation, RegionVertex, StccStats,
@@ -35,6 +35,8 @@ impl EdgeKind {
 pub(crate) struct T1 {
     /// The distinct boundary positions in order of first occurrence, coloured.
     pub vertices: Vec<RegionVertex>,
+    /// Their positions again, densely packed for the hot loops.
+    pub positions: Vec<DVec2>,
     /// Triangles: vertex indices, counter-clockwise.
     pub triangles: Vec<[u32; 3]>,
     /// `edges[t][i]` lies along `triangles[t][i] → triangles[t][(i + 1) % 3]`.
@@ -69,6 +71,10 @@ impl T1 {
         }
     }
 }
+
+/// The largest region accepted: T2 has fewer than four vertices per boundary vertex, and edge
+/// numbers must stay below 2^31 (see `EDGE_BOUNDARY`), so 2^30 keeps every index in a `u32`.
+pub(crate) const MAX_BOUNDARY_VERTICES: usize = 1 << 30;
 
 const BLUE_BIT: u8 = 1;
 const RED_BIT: u8 = 2;
@@ -120,7 +126,7 @@ fn check_rings(region: &ColouredPolygon) -> Result<usize, StccError> {
         }
         total += n;
     }
-    if total >= u32::MAX as usize {
+    if total > MAX_BOUNDARY_VERTICES {
         return Err(StccError::TooManyVertices { count: total });
     }
     Ok(total)
@@ -170,19 +176,40 @@ fn boundary_edge_positions(region: &ColouredPolygon, mut k: usize) -> [DVec2; 2]
     [DVec2::ZERO; 2]
 }
 
+// Per undirected CDT edge, one `u32`: `EDGE_UNNUMBERED` for an internal edge not met yet, its
+// internal edge number (< 2^31) once met, or `EDGE_BOUNDARY` plus the bits below for a boundary
+// edge. One array instead of several keeps the flood fill's random accesses down.
+const EDGE_UNNUMBERED: u32 = u32::MAX;
+const EDGE_BOUNDARY: u32 = 1 << 31;
+/// The boundary edge's colour bits (`BLUE_BIT`, `RED_BIT`).
+const EDGE_COLOUR: u32 = (BLUE_BIT | RED_BIT) as u32;
+/// The boundary runs along the edge's odd half-edge (else its even one).
+const EDGE_ODD: u32 = 4;
+/// The flood has reached the face left of this boundary edge.
+const EDGE_COVERED: u32 = 8;
+
+fn positions_of(edge: spade::handles::DirectedEdgeHandle<'_, Point2<f64>, (), spade::CdtEdge<()>, ()>) -> [DVec2; 2] {
+    edge.positions().map(|p| DVec2::new(p.x, p.y))
+}
+
 /// Builds T1 of `region`.
+///
+/// One bulk load; then one pass over spade's edges to find every boundary edge, and one flood
+/// fill over the faces inside the region (never across a constraint edge), seeded from the
+/// faces left of the boundary edges. The flood fails if it reaches the outer face or a face
+/// right of a boundary edge, so what it marks is exactly the even-odd inside (faces alternate
+/// inside/outside across every constraint edge, and the outer face is outside) — the parity
+/// labelling, without visiting the faces outside.
 pub(crate) fn build(region: &ColouredPolygon) -> Result<T1, StccError> {
     let total = check_rings(region)?;
 
     let mut points: Vec<Point2<f64>> = Vec::with_capacity(total);
-    let mut occurrence_positions: Vec<DVec2> = Vec::with_capacity(total);
     let mut constraint_edges: Vec<[usize; 2]> = Vec::with_capacity(total);
     for ring in region.rings() {
         let start = points.len();
         let n = ring.vertices.len();
         for (i, v) in ring.vertices.iter().enumerate() {
             points.push(Point2::new(v.position.x, v.position.y));
-            occurrence_positions.push(v.position);
             constraint_edges.push([start + i, start + (i + 1) % n]);
         }
     }
@@ -195,11 +222,6 @@ pub(crate) fn build(region: &ColouredPolygon) -> Result<T1, StccError> {
         // Coordinates were validated above, so spade has nothing left to reject; keep the
         // conversion anyway rather than unwrap.
         .map_err(|_| StccError::DegenerateRegion)?;
-
-    if cdt.num_inner_faces() == 0 {
-        return Err(StccError::DegenerateRegion);
-    }
-    let distinct = cdt.num_vertices();
     let vertex_position = |id: usize| {
         let p = cdt.vertex(FixedVertexHandle::from_index(id)).position();
         DVec2::new(p.x, p.y)
@@ -210,13 +232,21 @@ pub(crate) fn build(region: &ColouredPolygon) -> Result<T1, StccError> {
             second: None,
         });
     }
+    if cdt.num_inner_faces() == 0 {
+        return Err(StccError::DegenerateRegion);
+    }
 
     // Occurrence → distinct vertex id. Without repeated positions spade kept every vertex in
     // input order; otherwise compute the same first-occurrence numbering.
+    let distinct = cdt.num_vertices();
     let ids: Vec<u32> = if distinct == total {
         (0..total as u32).collect()
     } else {
-        let (ids, count) = distinct_ids(&occurrence_positions);
+        let positions: Vec<DVec2> = region
+            .rings()
+            .flat_map(|r| r.vertices.iter().map(|v| v.position))
+            .collect();
+        let (ids, count) = distinct_ids(&positions);
         if count != distinct {
             return Err(StccError::Internal(format!(
                 "spade kept {distinct} distinct vertices, expected {count}"
@@ -226,9 +256,12 @@ pub(crate) fn build(region: &ColouredPolygon) -> Result<T1, StccError> {
     };
 
     // Boundary vertices: first occurrence's contour places (later occurrences fill gaps), and
-    // the colours of all incident boundary edges.
+    // the colours of all incident boundary edges. Also, per occurrence, its edge's end vertex.
     let mut vertices: Vec<RegionVertex> = Vec::with_capacity(distinct);
+    let mut positions: Vec<DVec2> = Vec::with_capacity(distinct);
     let mut colour_bits = vec![0u8; distinct];
+    let mut edge_end: Vec<u32> = Vec::with_capacity(total);
+    let mut edge_colour_bit: Vec<u8> = Vec::with_capacity(total);
     let mut occurrence = 0usize;
     for ring in region.rings() {
         let n = ring.vertices.len();
@@ -241,14 +274,18 @@ pub(crate) fn build(region: &ColouredPolygon) -> Result<T1, StccError> {
                     lower: v.lower,
                     upper: v.upper,
                 });
+                positions.push(v.position);
             } else {
                 let known = &mut vertices[id];
                 known.lower = known.lower.or(v.lower);
                 known.upper = known.upper.or(v.upper);
             }
+            let end = ids[occurrence + (i + 1) % n];
             let bit = colour_bit(ring.edges[i].colour);
             colour_bits[id] |= bit;
-            colour_bits[ids[occurrence + (i + 1) % n] as usize] |= bit;
+            colour_bits[end as usize] |= bit;
+            edge_end.push(end);
+            edge_colour_bit.push(bit);
         }
         occurrence += n;
     }
@@ -260,132 +297,149 @@ pub(crate) fn build(region: &ColouredPolygon) -> Result<T1, StccError> {
         };
     }
 
-    // Faces: their directed edges, and the face left of every directed edge (0 = outer face).
-    let num_faces = cdt.num_all_faces();
-    let mut face_edges = vec![[0u32; 3]; num_faces];
-    let mut face_vertices = vec![[0u32; 3]; num_faces];
-    let mut edge_face = vec![0u32; cdt.num_directed_edges()];
-    for face in cdt.inner_faces() {
-        let f = face.fix().index();
-        let edges = face.adjacent_edges();
-        for (i, e) in edges.iter().enumerate() {
-            let d = e.fix().index();
-            face_edges[f][i] = d as u32;
-            face_vertices[f][i] = e.from().fix().index() as u32;
-            edge_face[d] = f as u32;
-        }
+    // Occurrences by start vertex (counting sort), to match spade's constraint edges to them.
+    let mut first_out = vec![0u32; distinct + 1];
+    for &id in &ids {
+        first_out[id as usize + 1] += 1;
     }
+    for k in 0..distinct {
+        first_out[k + 1] += first_out[k];
+    }
+    let mut out_occurrences = vec![0u32; total];
+    let mut cursor = first_out.clone();
+    for (occ, &id) in ids.iter().enumerate() {
+        out_occurrences[cursor[id as usize] as usize] = occ as u32;
+        cursor[id as usize] += 1;
+    }
+    drop(cursor);
 
-    // Colour of every undirected edge that is a boundary edge (0: not a boundary edge), and the
-    // directed edge of every boundary edge (region on its left).
-    let mut edge_colour = vec![0u8; cdt.num_undirected_edges()];
-    let mut boundary_directed: Vec<u32> = Vec::with_capacity(total);
-    let mut occurrence = 0usize;
-    for ring in region.rings() {
-        let n = ring.vertices.len();
-        for i in 0..n {
-            let a = ids[occurrence + i] as usize;
-            let b = ids[occurrence + (i + 1) % n] as usize;
-            let edge = [ring.vertices[i].position, ring.vertices[(i + 1) % n].position];
-            let handle = cdt
-                .get_edge_from_neighbors(FixedVertexHandle::from_index(a), FixedVertexHandle::from_index(b))
-                .filter(|e| e.as_undirected().is_constraint_edge())
-                .ok_or(StccError::VertexOnBoundaryEdge { edge })?;
-            let d = handle.fix().index();
-            let slot = &mut edge_colour[d >> 1];
-            if *slot != 0 {
-                return Err(StccError::DuplicateBoundaryEdge { edge });
-            }
-            *slot = colour_bit(ring.edges[i].colour);
-            boundary_directed.push(d as u32);
-        }
-        occurrence += n;
-    }
-    if cdt.num_constraints() != total {
-        // Every boundary edge was found as its own constraint edge and none twice, so spade can
-        // only hold more constraints if it split one at a vertex — whose lookup failed above.
-        return Err(StccError::Internal(format!(
-            "spade holds {} constraint edges for {total} boundary edges",
-            cdt.num_constraints()
-        )));
-    }
-
-    // Inside by parity: flood fill from the outer face, flipping at every constraint edge.
-    // Rings do not cross, so every vertex has an even number of constraint edges and the parity
-    // is well defined.
-    let mut inside = vec![false; num_faces];
-    let mut visited = vec![false; num_faces];
-    let mut stack: Vec<u32> = Vec::new();
-    visited[0] = true;
-    for e in cdt.convex_hull() {
-        // One side of a hull edge is the outer face, the other an inner face.
-        let d = e.fix().index();
-        let f = (edge_face[d] + edge_face[d ^ 1]) as usize;
-        if f != 0 && !visited[f] {
-            visited[f] = true;
-            inside[f] = edge_colour[d >> 1] != 0;
-            stack.push(f as u32);
-        }
-    }
-    while let Some(f) = stack.pop() {
-        let f = f as usize;
-        for &d in &face_edges[f] {
-            let d = d as usize;
-            let g = edge_face[d ^ 1] as usize;
-            if !visited[g] {
-                visited[g] = true;
-                inside[g] = inside[f] ^ (edge_colour[d >> 1] != 0);
-                stack.push(g as u32);
-            }
-        }
-    }
-    // Cross-check with orientation: every boundary edge has the region on its left.
-    for (k, &d) in boundary_directed.iter().enumerate() {
-        let d = d as usize;
-        if !inside[edge_face[d] as usize] || inside[edge_face[d ^ 1] as usize] {
-            return Err(StccError::WrongOrientation {
-                edge: boundary_edge_positions(region, k),
-            });
-        }
-    }
-
-    // T1's triangles, with internal edges numbered in order of first encounter.
-    let mut internal_id = vec![u32::MAX; cdt.num_undirected_edges()];
-    let mut internal_edges: Vec<[u32; 2]> = Vec::with_capacity(total);
-    let inside_count = inside.iter().filter(|&&x| x).count();
-    let mut triangles: Vec<[u32; 3]> = Vec::with_capacity(inside_count);
-    let mut edges: Vec<[EdgeKind; 3]> = Vec::with_capacity(inside_count);
-    let mut min_sin2 = f64::INFINITY;
-    for f in 1..num_faces {
-        if !inside[f] {
+    // One pass over spade's edges: every constraint edge must be exactly one boundary edge.
+    let mut edge_info = vec![EDGE_UNNUMBERED; cdt.num_undirected_edges()];
+    let mut boundary_half_edge: Vec<Option<FixedDirectedEdgeHandle>> = vec![None; total];
+    let mut matched = 0usize;
+    for edge in cdt.undirected_edges() {
+        if !edge.is_constraint_edge() {
             continue;
         }
-        let tri = face_vertices[f];
-        let mut kinds = [EdgeKind::Internal(0); 3];
-        for i in 0..3 {
-            let u = (face_edges[f][i] >> 1) as usize;
-            kinds[i] = match edge_colour[u] {
-                BLUE_BIT => EdgeKind::Boundary(Colour::Blue),
-                RED_BIT => EdgeKind::Boundary(Colour::Red),
-                _ => {
-                    if internal_id[u] == u32::MAX {
-                        internal_id[u] = internal_edges.len() as u32;
-                        internal_edges.push([tri[i], tri[(i + 1) % 3]]);
-                    }
-                    EdgeKind::Internal(internal_id[u])
-                }
-            };
+        let d = edge.as_directed();
+        let (u, v) = (d.from().fix().index(), d.to().fix().index());
+        let find = |from: usize, to: usize| {
+            let range = first_out[from] as usize..first_out[from + 1] as usize;
+            out_occurrences[range].iter().copied().find(|&occ| {
+                edge_end[occ as usize] as usize == to && boundary_half_edge[occ as usize].is_none()
+            })
+        };
+        let (occ, half) = if let Some(occ) = find(u, v) {
+            (occ, d)
+        } else if let Some(occ) = find(v, u) {
+            (occ, d.rev())
+        } else {
+            // A constraint piece that is no boundary edge: spade split a boundary edge at a
+            // vertex lying on it.
+            return Err(StccError::VertexOnBoundaryEdge {
+                edge: positions_of(d),
+            });
+        };
+        let fixed = half.fix();
+        boundary_half_edge[occ as usize] = Some(fixed);
+        edge_info[fixed.as_undirected().index()] = EDGE_BOUNDARY
+            | u32::from(edge_colour_bit[occ as usize])
+            | if fixed.index() & 1 == 1 { EDGE_ODD } else { 0 };
+        matched += 1;
+    }
+    if matched != total {
+        let occ = boundary_half_edge.iter().position(Option::is_none).unwrap_or(0);
+        let edge = boundary_edge_positions(region, occ);
+        // Another occurrence with the same endpoints took the CDT edge: a repeated edge.
+        // Otherwise the edge is missing because spade split it at a vertex.
+        let (a, b) = (ids[occ], edge_end[occ]);
+        let same = |x: u32, y: u32| {
+            out_occurrences[first_out[x as usize] as usize..first_out[x as usize + 1] as usize]
+                .iter()
+                .any(|&o| o as usize != occ && edge_end[o as usize] == y)
+        };
+        return Err(if same(a, b) || same(b, a) {
+            StccError::DuplicateBoundaryEdge { edge }
+        } else {
+            StccError::VertexOnBoundaryEdge { edge }
+        });
+    }
+    drop(out_occurrences);
+    drop(first_out);
+
+    // The flood fill. Triangles come out in flood order, internal edges are numbered when first
+    // met.
+    let mut visited = vec![false; cdt.num_all_faces()];
+    let mut stack: Vec<FixedFaceHandle<InnerTag>> = Vec::new();
+    let mut internal_edges: Vec<[u32; 2]> = Vec::with_capacity(total);
+    let mut triangles: Vec<[u32; 3]> = Vec::with_capacity(total);
+    let mut edges: Vec<[EdgeKind; 3]> = Vec::with_capacity(total);
+    let mut min_sin2 = f64::INFINITY;
+    for (seed_occurrence, half) in boundary_half_edge.iter().enumerate() {
+        let Some(half) = *half else { continue };
+        if edge_info[half.as_undirected().index()] & EDGE_COVERED != 0 {
+            continue;
         }
-        let [a, b, c] = tri.map(|v| vertices[v as usize].position);
-        min_sin2 = min_sin2.min(min_angle_sin2(a, b, c));
-        triangles.push(tri);
-        edges.push(kinds);
+        let wrong_orientation = || StccError::WrongOrientation {
+            edge: boundary_edge_positions(region, seed_occurrence),
+        };
+        let seed = cdt
+            .directed_edge(half)
+            .face()
+            .as_inner()
+            .ok_or_else(wrong_orientation)?
+            .fix();
+        visited[seed.index()] = true;
+        stack.push(seed);
+        while let Some(f) = stack.pop() {
+            let face = cdt.face(f);
+            let half_edges = face.adjacent_edges();
+            let mut tri = [0u32; 3];
+            let mut kinds = [EdgeKind::Internal(0); 3];
+            for (i, e) in half_edges.iter().enumerate() {
+                tri[i] = e.from().fix().index() as u32;
+                let fixed = e.fix();
+                let u = fixed.as_undirected().index();
+                let info = edge_info[u];
+                kinds[i] = if info != EDGE_UNNUMBERED && info & EDGE_BOUNDARY != 0 {
+                    // A boundary edge: this face must lie on its left.
+                    if (info & EDGE_ODD != 0) != (fixed.index() & 1 == 1) {
+                        let [from, to] = positions_of(*e);
+                        return Err(StccError::WrongOrientation { edge: [to, from] });
+                    }
+                    edge_info[u] = info | EDGE_COVERED;
+                    EdgeKind::Boundary(if info & EDGE_COLOUR == u32::from(BLUE_BIT) {
+                        Colour::Blue
+                    } else {
+                        Colour::Red
+                    })
+                } else {
+                    let g = e.rev().face().as_inner().ok_or_else(wrong_orientation)?.fix();
+                    if !visited[g.index()] {
+                        visited[g.index()] = true;
+                        stack.push(g);
+                    }
+                    if info == EDGE_UNNUMBERED {
+                        edge_info[u] = internal_edges.len() as u32;
+                        internal_edges.push([tri[i], e.to().fix().index() as u32]);
+                        EdgeKind::Internal(edge_info[u])
+                    } else {
+                        EdgeKind::Internal(info)
+                    }
+                };
+            }
+            let [a, b, c] = tri.map(|v| positions[v as usize]);
+            min_sin2 = min_sin2.min(min_angle_sin2(a, b, c));
+            triangles.push(tri);
+            edges.push(kinds);
+        }
     }
     if triangles.is_empty() {
         return Err(StccError::DegenerateRegion);
     }
     Ok(T1 {
         vertices,
+        positions,
         triangles,
         edges,
         internal_edges,
