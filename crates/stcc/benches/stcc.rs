@@ -34,7 +34,11 @@ fn region(n: usize) -> ColouredPolygon {
         let r = 1.0 + 0.2 * (5.0 * theta).sin() + 2.0 * std::f64::consts::TAU / n as f64 * next();
         let p = (DVec2::from_angle(theta) * r / unit).round() * unit;
         if chain_left == 0 {
-            colour = if colour == Colour::Blue { Colour::Red } else { Colour::Blue };
+            colour = if colour == Colour::Blue {
+                Colour::Red
+            } else {
+                Colour::Blue
+            };
             chain_left = 1 + (next() * 64.0) as usize;
         }
         chain_left -= 1;

@@ -1,7 +1,7 @@
 //! T1: spade's constrained Delaunay triangulation of one region, restricted to the region's
 //! inside, as plain index arrays.
 
-use spade::handles::{FixedDirectedEdgeHandle, FixedFaceHandle, FixedVertexHandle, InnerTag};
+use spade::handles::{FixedDirectedEdgeHandle, FixedVertexHandle};
 use spade::{ConstrainedDelaunayTriangulation, InsertionError, Point2, Triangulation};
 use strata_core::{
     Colour, ColouredPolygon, DVec2, RegionTriangle, RegionTriangulation, RegionVertex, StccStats,
@@ -11,20 +11,39 @@ use strata_core::{
 use crate::StccError;
 use crate::geometry::{angle_from_sin2, min_angle_sin2};
 
-/// What lies along one edge of a T1 triangle.
+/// What lies along one edge of a T1 triangle: an internal edge with its number, or a boundary
+/// edge with its colour. Packed in a `u32` (T1 has one per triangle corner, millions of them).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum EdgeKind {
-    /// An internal edge, numbered `0..T1::internal_edges.len()`.
-    Internal(u32),
-    /// A boundary edge of the region, with its colour.
-    Boundary(Colour),
-}
+pub(crate) struct EdgeKind(u32);
+
+const KIND_BLUE: u32 = u32::MAX - 1;
+const KIND_RED: u32 = u32::MAX;
 
 impl EdgeKind {
+    /// Internal edge number `id` (< 2^31, see `MAX_BOUNDARY_VERTICES`).
+    pub(crate) fn internal(id: u32) -> Self {
+        EdgeKind(id)
+    }
+
+    /// A boundary edge of the given colour.
+    pub(crate) fn boundary(colour: Colour) -> Self {
+        EdgeKind(match colour {
+            Colour::Blue => KIND_BLUE,
+            Colour::Red => KIND_RED,
+        })
+    }
+
+    /// The internal edge number, for an internal edge.
+    pub(crate) fn internal_id(self) -> Option<u32> {
+        (self.0 < KIND_BLUE).then_some(self.0)
+    }
+
+    /// The colour, for a boundary edge.
     pub(crate) fn boundary_colour(self) -> Option<Colour> {
-        match self {
-            EdgeKind::Internal(_) => None,
-            EdgeKind::Boundary(colour) => Some(colour),
+        match self.0 {
+            KIND_BLUE => Some(Colour::Blue),
+            KIND_RED => Some(Colour::Red),
+            _ => None,
         }
     }
 }
@@ -169,7 +188,10 @@ fn boundary_edge_positions(region: &ColouredPolygon, mut k: usize) -> [DVec2; 2]
     for ring in region.rings() {
         let n = ring.vertices.len();
         if k < n {
-            return [ring.vertices[k].position, ring.vertices[(k + 1) % n].position];
+            return [
+                ring.vertices[k].position,
+                ring.vertices[(k + 1) % n].position,
+            ];
         }
         k -= n;
     }
@@ -185,10 +207,21 @@ const EDGE_BOUNDARY: u32 = 1 << 31;
 const EDGE_COLOUR: u32 = (BLUE_BIT | RED_BIT) as u32;
 /// The boundary runs along the edge's odd half-edge (else its even one).
 const EDGE_ODD: u32 = 4;
-/// The flood has reached the face left of this boundary edge.
-const EDGE_COVERED: u32 = 8;
 
-fn positions_of(edge: spade::handles::DirectedEdgeHandle<'_, Point2<f64>, (), spade::CdtEdge<()>, ()>) -> [DVec2; 2] {
+/// One inner face of spade's triangulation, copied out in a sequential pass.
+#[derive(Debug, Clone, Copy, Default)]
+struct FaceRecord {
+    /// Vertex indices, counter-clockwise.
+    corners: [u32; 3],
+    /// Half-edge `i` runs from `corners[i]` to `corners[(i + 1) % 3]`.
+    half_edges: [u32; 3],
+    /// The face across half-edge `i` (0: the outer face).
+    neighbours: [u32; 3],
+}
+
+fn positions_of(
+    edge: spade::handles::DirectedEdgeHandle<'_, Point2<f64>, (), spade::CdtEdge<()>, ()>,
+) -> [DVec2; 2] {
     edge.positions().map(|p| DVec2::new(p.x, p.y))
 }
 
@@ -313,15 +346,45 @@ pub(crate) fn build(region: &ColouredPolygon) -> Result<T1, StccError> {
     }
     drop(cursor);
 
-    // One pass over spade's edges: every constraint edge must be exactly one boundary edge.
+    // One sequential pass over spade's edges. (1) Every constraint edge must be exactly one
+    // boundary edge. (2) Every inner face gets a compact record of its corners, half-edges and
+    // neighbours, read from the half-edges' own entries: the flood fill below then never walks
+    // spade's scattered structure. A face's half-edges are slotted by the smallest index among
+    // them (slot 0), its successor (slot 1) and its predecessor (slot 2) — which each half-edge
+    // can tell from its own `next` and `prev` — so the record comes out counter-clockwise.
     let mut edge_info = vec![EDGE_UNNUMBERED; cdt.num_undirected_edges()];
+    let mut faces = vec![FaceRecord::default(); cdt.num_all_faces()];
     let mut boundary_half_edge: Vec<Option<FixedDirectedEdgeHandle>> = vec![None; total];
+    let mut seed_faces: Vec<u32> = vec![0; total];
     let mut matched = 0usize;
     for edge in cdt.undirected_edges() {
+        let d = edge.as_directed();
+        for h in [d, d.rev()] {
+            let f = h.face().fix().index();
+            if f == 0 {
+                continue; // the outer face
+            }
+            let (index, next, prev) = (
+                h.fix().index() as u32,
+                h.next().fix().index() as u32,
+                h.prev().fix().index() as u32,
+            );
+            let smallest = index.min(next).min(prev);
+            let slot = if index == smallest {
+                0
+            } else if prev == smallest {
+                1
+            } else {
+                2
+            };
+            let record = &mut faces[f];
+            record.corners[slot] = h.from().fix().index() as u32;
+            record.half_edges[slot] = index;
+            record.neighbours[slot] = h.rev().face().fix().index() as u32;
+        }
         if !edge.is_constraint_edge() {
             continue;
         }
-        let d = edge.as_directed();
         let (u, v) = (d.from().fix().index(), d.to().fix().index());
         let find = |from: usize, to: usize| {
             let range = first_out[from] as usize..first_out[from + 1] as usize;
@@ -342,13 +405,17 @@ pub(crate) fn build(region: &ColouredPolygon) -> Result<T1, StccError> {
         };
         let fixed = half.fix();
         boundary_half_edge[occ as usize] = Some(fixed);
+        seed_faces[occ as usize] = half.face().fix().index() as u32;
         edge_info[fixed.as_undirected().index()] = EDGE_BOUNDARY
             | u32::from(edge_colour_bit[occ as usize])
             | if fixed.index() & 1 == 1 { EDGE_ODD } else { 0 };
         matched += 1;
     }
     if matched != total {
-        let occ = boundary_half_edge.iter().position(Option::is_none).unwrap_or(0);
+        let occ = boundary_half_edge
+            .iter()
+            .position(Option::is_none)
+            .unwrap_or(0);
         let edge = boundary_edge_positions(region, occ);
         // Another occurrence with the same endpoints took the CDT edge: a repeated edge.
         // Otherwise the edge is missing because spade split it at a vertex.
@@ -369,62 +436,62 @@ pub(crate) fn build(region: &ColouredPolygon) -> Result<T1, StccError> {
 
     // The flood fill. Triangles come out in flood order, internal edges are numbered when first
     // met.
-    let mut visited = vec![false; cdt.num_all_faces()];
-    let mut stack: Vec<FixedFaceHandle<InnerTag>> = Vec::new();
+    let mut visited = vec![false; faces.len()];
+    visited[0] = true; // never enter the outer face
+    let mut stack: Vec<u32> = Vec::new();
     let mut internal_edges: Vec<[u32; 2]> = Vec::with_capacity(total);
     let mut triangles: Vec<[u32; 3]> = Vec::with_capacity(total);
     let mut edges: Vec<[EdgeKind; 3]> = Vec::with_capacity(total);
     let mut min_sin2 = f64::INFINITY;
-    for (seed_occurrence, half) in boundary_half_edge.iter().enumerate() {
-        let Some(half) = *half else { continue };
-        if edge_info[half.as_undirected().index()] & EDGE_COVERED != 0 {
-            continue;
-        }
+    for (seed_occurrence, &seed) in seed_faces.iter().enumerate() {
         let wrong_orientation = || StccError::WrongOrientation {
             edge: boundary_edge_positions(region, seed_occurrence),
         };
-        let seed = cdt
-            .directed_edge(half)
-            .face()
-            .as_inner()
-            .ok_or_else(wrong_orientation)?
-            .fix();
-        visited[seed.index()] = true;
+        if seed == 0 {
+            return Err(wrong_orientation());
+        }
+        if visited[seed as usize] {
+            continue;
+        }
+        visited[seed as usize] = true;
         stack.push(seed);
         while let Some(f) = stack.pop() {
-            let face = cdt.face(f);
-            let half_edges = face.adjacent_edges();
-            let mut tri = [0u32; 3];
-            let mut kinds = [EdgeKind::Internal(0); 3];
-            for (i, e) in half_edges.iter().enumerate() {
-                tri[i] = e.from().fix().index() as u32;
-                let fixed = e.fix();
-                let u = fixed.as_undirected().index();
+            let record = faces[f as usize];
+            let tri = record.corners;
+            let mut kinds = [EdgeKind::internal(0); 3];
+            for i in 0..3 {
+                let half = record.half_edges[i];
+                let u = (half >> 1) as usize;
                 let info = edge_info[u];
                 kinds[i] = if info != EDGE_UNNUMBERED && info & EDGE_BOUNDARY != 0 {
                     // A boundary edge: this face must lie on its left.
-                    if (info & EDGE_ODD != 0) != (fixed.index() & 1 == 1) {
-                        let [from, to] = positions_of(*e);
-                        return Err(StccError::WrongOrientation { edge: [to, from] });
+                    if (info & EDGE_ODD != 0) != (half & 1 == 1) {
+                        let (a, b) = (tri[i] as usize, tri[(i + 1) % 3] as usize);
+                        return Err(StccError::WrongOrientation {
+                            edge: [positions[b], positions[a]],
+                        });
                     }
-                    edge_info[u] = info | EDGE_COVERED;
-                    EdgeKind::Boundary(if info & EDGE_COLOUR == u32::from(BLUE_BIT) {
+                    EdgeKind::boundary(if info & EDGE_COLOUR == u32::from(BLUE_BIT) {
                         Colour::Blue
                     } else {
                         Colour::Red
                     })
                 } else {
-                    let g = e.rev().face().as_inner().ok_or_else(wrong_orientation)?.fix();
-                    if !visited[g.index()] {
-                        visited[g.index()] = true;
-                        stack.push(g);
+                    let g = record.neighbours[i] as usize;
+                    if g == 0 {
+                        // Reached the outer face without crossing the boundary.
+                        return Err(wrong_orientation());
+                    }
+                    if !visited[g] {
+                        visited[g] = true;
+                        stack.push(g as u32);
                     }
                     if info == EDGE_UNNUMBERED {
                         edge_info[u] = internal_edges.len() as u32;
-                        internal_edges.push([tri[i], e.to().fix().index() as u32]);
-                        EdgeKind::Internal(edge_info[u])
+                        internal_edges.push([tri[i], tri[(i + 1) % 3]]);
+                        EdgeKind::internal(edge_info[u])
                     } else {
-                        EdgeKind::Internal(info)
+                        EdgeKind::internal(info)
                     }
                 };
             }

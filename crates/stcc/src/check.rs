@@ -78,9 +78,7 @@ pub enum Violation {
         triangle: usize,
     },
     /// An edge is used the wrong number of times or in the wrong directions.
-    #[error(
-        "edge {edge:?} ({kind}) is used {forward}× forward and {backward}× backward"
-    )]
+    #[error("edge {edge:?} ({kind}) is used {forward}× forward and {backward}× backward")]
     EdgeUse {
         /// The edge as (from, to) vertex indices; for a boundary edge in the boundary's direction.
         edge: [u32; 2],
@@ -215,8 +213,7 @@ impl<'a> Context<'a> {
         let mut directed = Vec::with_capacity(tri.triangles.len() * 3);
         for (t, triangle) in tri.triangles.iter().enumerate() {
             let [a, b, c] = triangle.vertices;
-            if [a, b, c].iter().any(|&v| v as usize >= vertex_count) || a == b || b == c || a == c
-            {
+            if [a, b, c].iter().any(|&v| v as usize >= vertex_count) || a == b || b == c || a == c {
                 return Err(Violation::BadIndex { triangle: t });
             }
             for i in 0..3 {
@@ -270,7 +267,12 @@ impl<'a> Context<'a> {
         let mut bits = vec![0u8; self.boundary_count];
         let mut lower = vec![None; self.boundary_count];
         let mut upper = vec![None; self.boundary_count];
-        for ((ids, colours), ring) in self.rings.iter().zip(&self.ring_colours).zip(region.rings()) {
+        for ((ids, colours), ring) in self
+            .rings
+            .iter()
+            .zip(&self.ring_colours)
+            .zip(region.rings())
+        {
             let n = ids.len();
             for i in 0..n {
                 let bit = if colours[i] == Colour::Blue { 1 } else { 2 };
@@ -307,7 +309,11 @@ impl<'a> Context<'a> {
         Ok(())
     }
 
-    fn tiles(&self, region: &ColouredPolygon, tolerance: &TilingTolerance) -> Result<(), Violation> {
+    fn tiles(
+        &self,
+        region: &ColouredPolygon,
+        tolerance: &TilingTolerance,
+    ) -> Result<(), Violation> {
         let position = |v: u32| self.tri.vertices[v as usize].position;
         let mut used = vec![false; self.tri.vertices.len()];
         let mut area = CompensatedSum::default();
@@ -415,9 +421,18 @@ impl<'a> Context<'a> {
             .map(|v| position_key(v.position))
             .collect();
         boundary_keys.sort_unstable();
-        for (index, v) in self.tri.vertices.iter().enumerate().skip(self.boundary_count) {
+        for (index, v) in self
+            .tri
+            .vertices
+            .iter()
+            .enumerate()
+            .skip(self.boundary_count)
+        {
             // Not at a boundary position ...
-            if boundary_keys.binary_search(&position_key(v.position)).is_ok() {
+            if boundary_keys
+                .binary_search(&position_key(v.position))
+                .is_ok()
+            {
                 return Err(Violation::Constraint1 { index });
             }
             // ... and with a closed fan: every edge at it is used in both directions. With the
@@ -459,7 +474,9 @@ impl<'a> Context<'a> {
     fn constraint_3(&self, rule: JunctionRule) -> Result<(), Violation> {
         for &(k, t, i) in &self.directed {
             let [a, b] = unkey(k);
-            if a > b || self.colour(a) != VertexColour::Green || self.colour(b) != VertexColour::Green
+            if a > b
+                || self.colour(a) != VertexColour::Green
+                || self.colour(b) != VertexColour::Green
             {
                 continue;
             }
@@ -519,7 +536,10 @@ fn position_key(p: DVec2) -> (u64, u64) {
 /// positions in order of first occurrence, coloured Blue / Red / Junction by their incident
 /// boundary edges and carrying the boundary vertex's contour places (first occurrence first);
 /// every other vertex is a Green Steiner point without contour places.
-pub fn vertex_colours(region: &ColouredPolygon, tri: &RegionTriangulation) -> Result<(), Violation> {
+pub fn vertex_colours(
+    region: &ColouredPolygon,
+    tri: &RegionTriangulation,
+) -> Result<(), Violation> {
     Context::new(region, tri)?.vertex_colours(region)
 }
 

@@ -13,7 +13,11 @@ pub(crate) fn min_angle_sin2(a: DVec2, b: DVec2, c: DVec2) -> f64 {
     let ab = b - a;
     let bc = c - b;
     let ca = a - c;
-    let (l_ab, l_bc, l_ca) = (ab.length_squared(), bc.length_squared(), ca.length_squared());
+    let (l_ab, l_bc, l_ca) = (
+        ab.length_squared(),
+        bc.length_squared(),
+        ca.length_squared(),
+    );
     let cross = ab.perp_dot(-ca);
     // The two longer edges: drop the shortest.
     let (p, q) = if l_ab <= l_bc && l_ab <= l_ca {

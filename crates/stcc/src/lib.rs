@@ -199,7 +199,7 @@ pub fn triangulate_region(
     options: &StccOptions,
 ) -> Result<RegionTriangulation, StccError> {
     let t1 = cdt::build(region)?;
-    let result = repair::repair(&t1, options.junction_rule)?;
+    let result = repair::repair(t1, options.junction_rule)?;
     if options.verify {
         check::check_all(region, &result, options.junction_rule)
             .map_err(|v| StccError::Internal(v.to_string()))?;

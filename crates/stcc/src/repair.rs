@@ -116,48 +116,53 @@ impl Builder {
 }
 
 /// T2 of a region from its T1 (paper §2 step 2).
-pub(crate) fn repair(t1: &T1, rule: JunctionRule) -> Result<RegionTriangulation, StccError> {
-    let boundary_count = t1.vertices.len();
-    let midpoint_count = t1.internal_edges.len();
+pub(crate) fn repair(t1: T1, rule: JunctionRule) -> Result<RegionTriangulation, StccError> {
+    let T1 {
+        mut vertices,
+        mut positions,
+        triangles,
+        edges,
+        internal_edges,
+        min_sin2: t1_min_sin2,
+    } = t1;
+    let boundary_count = vertices.len();
+    let midpoint_count = internal_edges.len();
     // Exact sizes: 2a adds one vertex per internal edge; 2b makes 1–4 triangles per T1 triangle
     // (3 with an incentre); 2c adds one vertex and two triangles per case-(ii) triangle at most.
     let (mut max_triangles, mut max_extra_vertices) = (0usize, 0usize);
-    for kinds in &t1.edges {
-        let internal = kinds.iter().filter(|k| matches!(k, EdgeKind::Internal(_))).count();
+    for kinds in &edges {
+        let internal = kinds.iter().filter(|k| k.internal_id().is_some()).count();
         max_triangles += [3, 2, 5, 4][internal];
         max_extra_vertices += usize::from(internal == 0 || internal == 2);
     }
-    let vertex_capacity = boundary_count + midpoint_count + max_extra_vertices;
+    // The boundary vertices stay where they are; the Steiner points are appended.
+    vertices.reserve_exact(midpoint_count + max_extra_vertices);
+    positions.reserve_exact(midpoint_count + max_extra_vertices);
     let mut b = Builder {
-        vertices: Vec::with_capacity(vertex_capacity),
-        positions: Vec::with_capacity(vertex_capacity),
+        vertices,
+        positions,
         triangles: Vec::with_capacity(max_triangles),
         min_sin2: f64::INFINITY,
         inexact: false,
     };
-    b.vertices.extend_from_slice(&t1.vertices);
-    b.positions.extend_from_slice(&t1.positions);
 
     // Step 2a. In T1 every vertex is a boundary vertex, hence not green, so every internal edge
     // violates constraint 2 and gets a green midpoint. Internal edge `j`'s midpoint is vertex
     // `boundary_count + j`.
-    for &[p, q] in &t1.internal_edges {
+    for &[p, q] in &internal_edges {
         debug_assert!(
             b.colour(p) != VertexColour::Green && b.colour(q) != VertexColour::Green,
             "T1 has no green vertices"
         );
         b.push_green_midpoint(p, q);
     }
-    let midpoint_of = |kind: EdgeKind| match kind {
-        EdgeKind::Internal(j) => Some(boundary_count as u32 + j),
-        EdgeKind::Boundary(_) => None,
-    };
+    let midpoint_of = |kind: EdgeKind| kind.internal_id().map(|j| boundary_count as u32 + j);
 
     // Step 2b, one T1 triangle at a time; case (ii) midlines that violate constraint 3 are
     // collected for 2c.
     let mut illegal: Vec<IllegalMidline> = Vec::new();
     let mut steiner_extra = 0usize;
-    for (&tri, kinds) in t1.triangles.iter().zip(&t1.edges) {
+    for (&tri, kinds) in triangles.iter().zip(&edges) {
         // `mids[i]` is Some exactly for the internal edges, so the `unwrap_or(0)`s below (on
         // edges the count says are internal) never take their default.
         let mids = kinds.map(midpoint_of);
@@ -276,7 +281,7 @@ pub(crate) fn repair(t1: &T1, rule: JunctionRule) -> Result<RegionTriangulation,
     }
 
     let stats = StccStats {
-        alpha_t1: angle_from_sin2(t1.min_sin2),
+        alpha_t1: angle_from_sin2(t1_min_sin2),
         min_angle_t2: angle_from_sin2(b.min_sin2),
         steiner_midpoints: midpoint_count,
         steiner_repairs,
@@ -298,7 +303,9 @@ fn split_at_incentre(
 ) -> Result<(), StccError> {
     let [p, q, r] = tri.map(|v| b.position(v));
     let centre = incentre(p, q, r);
-    if orient2d(p, q, centre) <= 0.0 || orient2d(q, r, centre) <= 0.0 || orient2d(r, p, centre) <= 0.0
+    if orient2d(p, q, centre) <= 0.0
+        || orient2d(q, r, centre) <= 0.0
+        || orient2d(r, p, centre) <= 0.0
     {
         return Err(StccError::Precision { position: centre });
     }
@@ -331,10 +338,10 @@ mod tests {
             })
             .collect();
         let mut internal_edges = Vec::new();
-        let mut edges = [EdgeKind::Boundary(Colour::Blue); 3];
+        let mut edges = [EdgeKind::boundary(Colour::Blue); 3];
         for i in 0..3 {
             if internal[i] {
-                edges[i] = EdgeKind::Internal(internal_edges.len() as u32);
+                edges[i] = EdgeKind::internal(internal_edges.len() as u32);
                 internal_edges.push([i as u32, ((i + 1) % 3) as u32]);
             }
         }
@@ -375,8 +382,9 @@ mod tests {
             .into_iter()
             .filter_map(|apex| {
                 let t1 = single(apex, internal);
-                let t2 = repair(&t1, JunctionRule::NeitherColour).ok()?;
-                (t1.min_sin2 > 0.0).then(|| t2.stats.min_angle_t2 / t2.stats.alpha_t1)
+                let degenerate = t1.min_sin2 == 0.0;
+                let t2 = repair(t1, JunctionRule::NeitherColour).ok()?;
+                (!degenerate).then(|| t2.stats.min_angle_t2 / t2.stats.alpha_t1)
             })
             .fold(f64::INFINITY, f64::min)
     }
@@ -392,7 +400,10 @@ mod tests {
         // the measurement itself is off by up to ~eps/angle ≈ 2e-4 relative.
         let slack = 1.0 - 1e-3;
         assert!(case_i >= slack / 3.0, "case i: {case_i}");
-        assert!(case_ii_repaired >= slack / 5.0, "case ii + 2c: {case_ii_repaired}");
+        assert!(
+            case_ii_repaired >= slack / 5.0,
+            "case ii + 2c: {case_ii_repaired}"
+        );
         assert!(case_iii >= slack, "case iii: {case_iii}");
         // The bounds are tight in the limit of thin triangles.
         assert!(case_i < 1.0 / 3.0 + 1e-3 && case_ii_repaired < 1.0 / 5.0 + 1e-3);
@@ -401,7 +412,7 @@ mod tests {
     #[test]
     fn all_blue_case_ii_is_always_repaired() {
         let t1 = single(DVec2::new(0.3, 0.8), [true, true, false]);
-        let t2 = repair(&t1, JunctionRule::NeitherColour).expect("repair");
+        let t2 = repair(t1, JunctionRule::NeitherColour).expect("repair");
         assert_eq!(t2.stats.steiner_repairs, 1);
         assert_eq!(t2.triangles.len(), 5);
     }

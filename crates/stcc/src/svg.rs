@@ -2,8 +2,9 @@
 //! blue, edges with a green endpoint dashed green, other internal edges (illegal in T2, normal in
 //! T1) grey; vertices red, blue, purple (junction) or bold green (Steiner points).
 //!
-//! The output is canonical — edges sorted by vertex index, coordinates rounded to
-//! [`SvgStyle::decimals`] — so that it can be snapshot-tested.
+//! The output is canonical — coordinates rounded to [`SvgStyle::decimals`], elements sorted by
+//! their text, so the file depends on the geometry and colours only, not on vertex or triangle
+//! numbering — so that it can be snapshot-tested.
 
 use std::fmt::Write as _;
 
@@ -73,7 +74,10 @@ impl Frame {
 fn number(x: f64, decimals: usize) -> String {
     let s = format!("{x:.decimals$}");
     // "-0.0" and "0.0" are the same number; write it one way.
-    if s.trim_start_matches('-').chars().all(|c| c == '0' || c == '.') {
+    if s.trim_start_matches('-')
+        .chars()
+        .all(|c| c == '0' || c == '.')
+    {
         s.trim_start_matches('-').to_owned()
     } else {
         s
@@ -96,7 +100,11 @@ fn render_panels(panels: &[(&str, &RegionTriangulation)], style: &SvgStyle) -> S
     let extent = (max - min).max(DVec2::splat(f64::MIN_POSITIVE));
     let scale = style.panel_width / extent.x.max(extent.y);
     let panel = DVec2::new(extent.x, extent.y) * scale + DVec2::splat(2.0 * style.margin);
-    let title_height = if panels.iter().any(|(t, _)| !t.is_empty()) { 20.0 } else { 0.0 };
+    let title_height = if panels.iter().any(|(t, _)| !t.is_empty()) {
+        20.0
+    } else {
+        0.0
+    };
     let d = style.decimals;
     let n = |x: f64| number(x, d);
 
@@ -120,11 +128,7 @@ fn render_panels(panels: &[(&str, &RegionTriangulation)], style: &SvgStyle) -> S
             offset_x: panel.x * k as f64,
             margin: style.margin,
         };
-        let _ = writeln!(
-            out,
-            r#"<g transform="translate(0 {})">"#,
-            n(title_height)
-        );
+        let _ = writeln!(out, r#"<g transform="translate(0 {})">"#, n(title_height));
         if !title.is_empty() {
             let _ = writeln!(
                 out,
@@ -155,6 +159,7 @@ fn draw_edges(out: &mut String, tri: &RegionTriangulation, frame: &Frame, style:
     edges.dedup_by_key(|(e, _)| *e);
     edges.reverse();
     let n = |x: f64| number(x, style.decimals);
+    let mut lines = Vec::with_capacity(edges.len());
     for ([a, b], boundary) in edges {
         let (va, vb) = (&tri.vertices[a as usize], &tri.vertices[b as usize]);
         let (pa, pb) = (frame.map(va.position), frame.map(vb.position));
@@ -166,19 +171,30 @@ fn draw_edges(out: &mut String, tri: &RegionTriangulation, frame: &Frame, style:
             }
             None => format!(r#"stroke="{GREY}" stroke-width="1""#),
         };
-        let _ = writeln!(
-            out,
+        // Write each segment from its lexicographically smaller end, so direction is canonical.
+        let (p, q) = if (n(pa.x), n(pa.y)) <= (n(pb.x), n(pb.y)) {
+            (pa, pb)
+        } else {
+            (pb, pa)
+        };
+        lines.push(format!(
             r#"<line x1="{}" y1="{}" x2="{}" y2="{}" {attributes}/>"#,
-            n(pa.x),
-            n(pa.y),
-            n(pb.x),
-            n(pb.y)
-        );
+            n(p.x),
+            n(p.y),
+            n(q.x),
+            n(q.y)
+        ));
+    }
+    lines.sort_unstable();
+    for line in lines {
+        out.push_str(&line);
+        out.push('\n');
     }
 }
 
 fn draw_vertices(out: &mut String, tri: &RegionTriangulation, frame: &Frame, style: &SvgStyle) {
     let n = |x: f64| number(x, style.decimals);
+    let mut dots = Vec::with_capacity(tri.vertices.len());
     for (index, v) in tri.vertices.iter().enumerate() {
         let p = frame.map(v.position);
         let (fill, radius) = match v.colour {
@@ -187,20 +203,25 @@ fn draw_vertices(out: &mut String, tri: &RegionTriangulation, frame: &Frame, sty
             VertexColour::Junction => (PURPLE, style.vertex_radius),
             VertexColour::Green => (GREEN, style.vertex_radius * 1.5),
         };
-        let _ = writeln!(
-            out,
+        let mut dot = format!(
             r#"<circle cx="{}" cy="{}" r="{}" fill="{fill}"/>"#,
             n(p.x),
             n(p.y),
             n(radius)
         );
         if style.labels {
-            let _ = writeln!(
-                out,
+            let _ = write!(
+                dot,
                 r#"<text x="{}" y="{}" font-family="sans-serif" font-size="10">{index}</text>"#,
                 n(p.x + radius + 1.0),
                 n(p.y - radius - 1.0)
             );
         }
+        dots.push(dot);
+    }
+    dots.sort_unstable();
+    for dot in dots {
+        out.push_str(&dot);
+        out.push('\n');
     }
 }

@@ -11,10 +11,8 @@ use strata_stcc::svg::{SvgStyle, render_pair};
 fn snapshot(name: &str, region: &ColouredPolygon) -> (RegionTriangulation, RegionTriangulation) {
     let (t1, t2) = triangulate_checked(region);
     insta::assert_snapshot!(format!("{name}_listing"), listing(&t2));
-    let style = SvgStyle {
-        labels: true,
-        ..SvgStyle::default()
-    };
+    // No vertex labels: they would tie the drawing to the numbering of Steiner points.
+    let style = SvgStyle::default();
     insta::assert_snapshot!(format!("{name}_svg"), render_pair(&t1, &t2, &style));
     (t1, t2)
 }
@@ -32,7 +30,10 @@ fn triangles_with_internal_edges(t1: &RegionTriangulation, k: usize) -> usize {
 #[test]
 fn fig2a_one_illegal_edge() {
     let r = region(
-        (&[(0.0, 0.0), (4.0, 0.0), (5.0, 3.0), (0.0, 4.0)], &[B, B, R, R]),
+        (
+            &[(0.0, 0.0), (4.0, 0.0), (5.0, 3.0), (0.0, 4.0)],
+            &[B, B, R, R],
+        ),
         &[],
     );
     let (t1, t2) = snapshot("fig2a", &r);
@@ -69,7 +70,11 @@ fn fig2b_two_illegal_edges() {
         .iter()
         .position(|v| v.position == strata_core::DVec2::new(2.5, 1.5))
         .expect("midpoint of AC") as u32;
-    assert!(t2.triangles.iter().any(|t| t.vertices.contains(&b) && t.vertices.contains(&m_ac)));
+    assert!(
+        t2.triangles
+            .iter()
+            .any(|t| t.vertices.contains(&b) && t.vertices.contains(&m_ac))
+    );
 }
 
 /// Fig. 2 c): a three-pointed star whose middle triangle has three illegal edges; it becomes the
@@ -164,7 +169,14 @@ fn annulus() {
 fn pinched_bow_tie() {
     let r = region(
         (
-            &[(0.0, 0.0), (2.0, 2.0), (4.0, 0.0), (4.0, 4.0), (2.0, 2.0), (0.0, 4.0)],
+            &[
+                (0.0, 0.0),
+                (2.0, 2.0),
+                (4.0, 0.0),
+                (4.0, 4.0),
+                (2.0, 2.0),
+                (0.0, 4.0),
+            ],
             &[B, B, R, R, B, B],
         ),
         &[],
@@ -182,7 +194,10 @@ fn pinched_bow_tie() {
 #[test]
 fn hole_touching_the_outer_ring() {
     let r = region(
-        (&[(0.0, 0.0), (6.0, 0.0), (6.0, 6.0), (0.0, 6.0)], &[B, R, R, B]),
+        (
+            &[(0.0, 0.0), (6.0, 0.0), (6.0, 6.0), (0.0, 6.0)],
+            &[B, R, R, B],
+        ),
         &[(&[(0.0, 6.0), (2.0, 4.0), (3.0, 2.0)], &[R, B, R])],
     );
     let (t1, _) = snapshot("touching_hole", &r);

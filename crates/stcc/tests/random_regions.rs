@@ -76,7 +76,11 @@ impl Colouring {
         rings
             .iter()
             .map(|ring| {
-                let mut colour = if draw() < 0.5 { Colour::Blue } else { Colour::Red };
+                let mut colour = if draw() < 0.5 {
+                    Colour::Blue
+                } else {
+                    Colour::Red
+                };
                 ring.iter()
                     .map(|_| {
                         if draw() < self.switch {
@@ -132,13 +136,15 @@ fn pixel_specs() -> impl Strategy<Value = PixelSpec> {
                 colourings(),
             )
         })
-        .prop_map(|(width, cells, vertex_draws, placement, colouring)| PixelSpec {
-            width,
-            cells,
-            vertex_draws,
-            placement,
-            colouring,
-        })
+        .prop_map(
+            |(width, cells, vertex_draws, placement, colouring)| PixelSpec {
+                width,
+                cells,
+                vertex_draws,
+                placement,
+                colouring,
+            },
+        )
 }
 
 /// The rings (outer first) of the largest 4-connected component of the set cells; None when
@@ -146,7 +152,8 @@ fn pixel_specs() -> impl Strategy<Value = PixelSpec> {
 fn pixel_rings(spec: &PixelSpec) -> Option<Vec<Vec<DVec2>>> {
     let w = spec.width as i32;
     let h = (spec.cells.len() / spec.width) as i32;
-    let set = |i: i32, j: i32| i >= 0 && j >= 0 && i < w && j < h && spec.cells[(j * w + i) as usize];
+    let set =
+        |i: i32, j: i32| i >= 0 && j >= 0 && i < w && j < h && spec.cells[(j * w + i) as usize];
     // Largest 4-connected component.
     let mut label = vec![usize::MAX; spec.cells.len()];
     let mut best: (usize, usize) = (0, usize::MAX);
@@ -237,7 +244,8 @@ fn pixel_rings(spec: &PixelSpec) -> Option<Vec<Vec<DVec2>>> {
     for p in rings.iter().flatten() {
         *occurrences.entry(*p).or_default() += 1;
     }
-    let draw = |p: (i32, i32)| spec.vertex_draws[(p.1 * (w + 1) + p.0) as usize % spec.vertex_draws.len()];
+    let draw =
+        |p: (i32, i32)| spec.vertex_draws[(p.1 * (w + 1) + p.0) as usize % spec.vertex_draws.len()];
     let place = |p: (i32, i32)| {
         let d = draw(p);
         // A quarter of the vertices move by ±2^-16 cell: nearly collinear runs.
@@ -246,7 +254,11 @@ fn pixel_rings(spec: &PixelSpec) -> Option<Vec<Vec<DVec2>>> {
             1 => -(2f64.powi(-16)),
             _ => 0.0,
         };
-        let (nx, ny) = if d & 8 == 0 { (nudge, 0.0) } else { (0.0, nudge) };
+        let (nx, ny) = if d & 8 == 0 {
+            (nudge, 0.0)
+        } else {
+            (0.0, nudge)
+        };
         spec.placement.offset + spec.placement.scale * DVec2::new(p.0 as f64 + nx, p.1 as f64 + ny)
     };
     let mut positioned: Vec<Vec<DVec2>> = Vec::new();
@@ -264,7 +276,9 @@ fn pixel_rings(spec: &PixelSpec) -> Option<Vec<Vec<DVec2>>> {
         positioned.push(kept.into_iter().map(place).collect());
     }
     let area = |r: &Vec<DVec2>| strata_core::signed_area2(r);
-    let outer: Vec<usize> = (0..positioned.len()).filter(|&k| area(&positioned[k]) > 0.0).collect();
+    let outer: Vec<usize> = (0..positioned.len())
+        .filter(|&k| area(&positioned[k]) > 0.0)
+        .collect();
     if outer.len() != 1 {
         return None;
     }
@@ -288,7 +302,10 @@ struct StarSpec {
 
 fn star_specs() -> impl Strategy<Value = StarSpec> {
     (
-        proptest::collection::vec((0.0..1.0f64, 0.5..1.0f64, proptest::bool::weighted(0.3)), 5..40),
+        proptest::collection::vec(
+            (0.0..1.0f64, 0.5..1.0f64, proptest::bool::weighted(0.3)),
+            5..40,
+        ),
         proptest::collection::vec(proptest::collection::vec(0.3..1.0f64, 3..8), 0..=3),
         placements(),
         colourings(),
@@ -419,13 +436,18 @@ fn runner(cases: u32, seed: u64) -> TestRunner {
         failure_persistence: None,
         ..Config::default()
     };
-    TestRunner::new_with_rng(config.clone(), TestRng::from_seed(RngAlgorithm::ChaCha, &seed_bytes(seed)))
+    TestRunner::new_with_rng(
+        config.clone(),
+        TestRng::from_seed(RngAlgorithm::ChaCha, &seed_bytes(seed)),
+    )
 }
 
 fn seed_bytes(seed: u64) -> [u8; 32] {
     let mut bytes = [0u8; 32];
     for (k, chunk) in bytes.chunks_mut(8).enumerate() {
-        chunk.copy_from_slice(&(seed ^ (k as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15)).to_le_bytes());
+        chunk.copy_from_slice(
+            &(seed ^ (k as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15)).to_le_bytes(),
+        );
     }
     bytes
 }
@@ -468,9 +490,16 @@ fn random_pixel_regions() {
         })
         .unwrap_or_else(|e| panic!("{e}"));
     report("pixel regions", &t);
-    assert!(t.regions.get() >= 1100, "too many skipped: {}", skipped.get());
+    assert!(
+        t.regions.get() >= 1100,
+        "too many skipped: {}",
+        skipped.get()
+    );
     assert!(t.repairs.get() > 0, "2c never ran");
-    assert!(t.pinched.get() > 50 && t.with_holes.get() > 50, "too few pinches or holes");
+    assert!(
+        t.pinched.get() > 50 && t.with_holes.get() > 50,
+        "too few pinches or holes"
+    );
 }
 
 #[test]

@@ -72,30 +72,61 @@ pub fn triangulate_checked(region: &ColouredPolygon) -> (RegionTriangulation, Re
     (t1, t2)
 }
 
-/// A canonical listing of a triangulation: vertices with rounded positions and colours, then
-/// triangles rotated to start at their smallest index, sorted.
+/// A canonical listing of a triangulation: boundary vertices by index, Steiner points renamed
+/// `s0, s1, …` in order of position (so the listing does not depend on the order in which they
+/// were created), then triangles rotated to start at their smallest name, sorted, with their
+/// boundary tags; then the stats, rounded.
 pub fn listing(tri: &RegionTriangulation) -> String {
+    let boundary = tri
+        .vertices
+        .iter()
+        .take_while(|v| v.colour != strata_core::VertexColour::Green)
+        .count();
+    let mut greens: Vec<usize> = (boundary..tri.vertices.len()).collect();
+    greens.sort_by(|&a, &b| {
+        let (p, q) = (tri.vertices[a].position, tri.vertices[b].position);
+        p.x.total_cmp(&q.x).then(p.y.total_cmp(&q.y))
+    });
+    let mut name = vec![String::new(); tri.vertices.len()];
+    for (i, n) in name.iter_mut().enumerate().take(boundary) {
+        *n = format!("v{i}");
+    }
+    for (k, &g) in greens.iter().enumerate() {
+        name[g] = format!("s{k}");
+    }
     let mut out = String::new();
-    for (i, v) in tri.vertices.iter().enumerate() {
+    let mut order: Vec<usize> = (0..boundary).collect();
+    order.extend(&greens);
+    for i in order {
+        let v = &tri.vertices[i];
         out += &format!(
-            "v{i} ({:.4}, {:.4}) {:?}\n",
+            "{} ({:.4}, {:.4}) {:?}\n",
+            name[i],
             v.position.x + 0.0,
             v.position.y + 0.0,
             v.colour
         );
     }
+    // Sort key: boundary vertices before Steiner points, then by number.
+    let key = |v: u32| {
+        let s = &name[v as usize];
+        (s.starts_with('s'), s[1..].parse::<usize>().unwrap_or(0))
+    };
     let mut triangles: Vec<String> = tri
         .triangles
         .iter()
         .map(|t| {
-            let k = (0..3).min_by_key(|&k| t.vertices[k]).unwrap_or(0);
-            let v = [0, 1, 2].map(|j| t.vertices[(k + j) % 3]);
+            let k = (0..3).min_by_key(|&k| key(t.vertices[k])).unwrap_or(0);
+            let v = [0, 1, 2].map(|j| name[t.vertices[(k + j) % 3] as usize].clone());
             let b = [0, 1, 2].map(|j| match t.boundary[(k + j) % 3] {
                 Some(Colour::Blue) => "B",
                 Some(Colour::Red) => "R",
                 None => "-",
             });
-            format!("t {:>3} {:>3} {:>3}  {}{}{}", v[0], v[1], v[2], b[0], b[1], b[2])
+            format!(
+                "t {:>3} {:>3} {:>3}  {}{}{}",
+                v[0], v[1], v[2], b[0], b[1], b[2]
+            )
         })
         .collect();
     triangles.sort();
