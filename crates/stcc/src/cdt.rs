@@ -1,7 +1,7 @@
 //! T1: spade's constrained Delaunay triangulation of one region, restricted to the region's
 //! inside, as plain index arrays.
 
-use spade::handles::{FixedDirectedEdgeHandle, FixedVertexHandle};
+use spade::handles::{FixedVertexHandle, OUTER_FACE};
 use spade::{ConstrainedDelaunayTriangulation, InsertionError, Point2, Triangulation};
 use strata_core::{
     Colour, ColouredPolygon, DVec2, RegionTriangle, RegionTriangulation, RegionVertex, StccStats,
@@ -91,9 +91,10 @@ impl T1 {
     }
 }
 
-/// The largest region accepted: T2 has fewer than four vertices per boundary vertex, and edge
-/// numbers must stay below 2^31 (see `EDGE_BOUNDARY`), so 2^30 keeps every index in a `u32`.
-pub(crate) const MAX_BOUNDARY_VERTICES: usize = 1 << 30;
+/// The largest region accepted. T1 of n boundary vertices has at most 2n internal edges and T2
+/// at most 4n vertices; internal edge numbers must stay below 2^31 (see `EDGE_BOUNDARY`). 2^29
+/// keeps every number and index comfortably in a `u32`.
+pub(crate) const MAX_BOUNDARY_VERTICES: usize = 1 << 29;
 
 const BLUE_BIT: u8 = 1;
 const RED_BIT: u8 = 2;
@@ -215,7 +216,7 @@ struct FaceRecord {
     corners: [u32; 3],
     /// Half-edge `i` runs from `corners[i]` to `corners[(i + 1) % 3]`.
     half_edges: [u32; 3],
-    /// The face across half-edge `i` (0: the outer face).
+    /// The face across half-edge `i` (spade's `OUTER_FACE`: the outer face).
     neighbours: [u32; 3],
 }
 
@@ -352,17 +353,18 @@ pub(crate) fn build(region: &ColouredPolygon) -> Result<T1, StccError> {
     // spade's scattered structure. A face's half-edges are slotted by the smallest index among
     // them (slot 0), its successor (slot 1) and its predecessor (slot 2) — which each half-edge
     // can tell from its own `next` and `prev` — so the record comes out counter-clockwise.
+    let outer = OUTER_FACE.index();
     let mut edge_info = vec![EDGE_UNNUMBERED; cdt.num_undirected_edges()];
     let mut faces = vec![FaceRecord::default(); cdt.num_all_faces()];
-    let mut boundary_half_edge: Vec<Option<FixedDirectedEdgeHandle>> = vec![None; total];
+    let mut occurrence_matched = vec![false; total];
     let mut seed_faces: Vec<u32> = vec![0; total];
     let mut matched = 0usize;
     for edge in cdt.undirected_edges() {
         let d = edge.as_directed();
         for h in [d, d.rev()] {
             let f = h.face().fix().index();
-            if f == 0 {
-                continue; // the outer face
+            if f == outer {
+                continue;
             }
             let (index, next, prev) = (
                 h.fix().index() as u32,
@@ -389,7 +391,7 @@ pub(crate) fn build(region: &ColouredPolygon) -> Result<T1, StccError> {
         let find = |from: usize, to: usize| {
             let range = first_out[from] as usize..first_out[from + 1] as usize;
             out_occurrences[range].iter().copied().find(|&occ| {
-                edge_end[occ as usize] as usize == to && boundary_half_edge[occ as usize].is_none()
+                edge_end[occ as usize] as usize == to && !occurrence_matched[occ as usize]
             })
         };
         let (occ, half) = if let Some(occ) = find(u, v) {
@@ -404,7 +406,7 @@ pub(crate) fn build(region: &ColouredPolygon) -> Result<T1, StccError> {
             });
         };
         let fixed = half.fix();
-        boundary_half_edge[occ as usize] = Some(fixed);
+        occurrence_matched[occ as usize] = true;
         seed_faces[occ as usize] = half.face().fix().index() as u32;
         edge_info[fixed.as_undirected().index()] = EDGE_BOUNDARY
             | u32::from(edge_colour_bit[occ as usize])
@@ -412,10 +414,7 @@ pub(crate) fn build(region: &ColouredPolygon) -> Result<T1, StccError> {
         matched += 1;
     }
     if matched != total {
-        let occ = boundary_half_edge
-            .iter()
-            .position(Option::is_none)
-            .unwrap_or(0);
+        let occ = occurrence_matched.iter().position(|&m| !m).unwrap_or(0);
         let edge = boundary_edge_positions(region, occ);
         // Another occurrence with the same endpoints took the CDT edge: a repeated edge.
         // Otherwise the edge is missing because spade split it at a vertex.
@@ -437,7 +436,7 @@ pub(crate) fn build(region: &ColouredPolygon) -> Result<T1, StccError> {
     // The flood fill. Triangles come out in flood order, internal edges are numbered when first
     // met.
     let mut visited = vec![false; faces.len()];
-    visited[0] = true; // never enter the outer face
+    visited[outer] = true; // never enter the outer face
     let mut stack: Vec<u32> = Vec::new();
     let mut internal_edges: Vec<[u32; 2]> = Vec::with_capacity(total);
     let mut triangles: Vec<[u32; 3]> = Vec::with_capacity(total);
@@ -447,7 +446,7 @@ pub(crate) fn build(region: &ColouredPolygon) -> Result<T1, StccError> {
         let wrong_orientation = || StccError::WrongOrientation {
             edge: boundary_edge_positions(region, seed_occurrence),
         };
-        if seed == 0 {
+        if seed as usize == outer {
             return Err(wrong_orientation());
         }
         if visited[seed as usize] {
@@ -478,7 +477,7 @@ pub(crate) fn build(region: &ColouredPolygon) -> Result<T1, StccError> {
                     })
                 } else {
                     let g = record.neighbours[i] as usize;
-                    if g == 0 {
+                    if g == outer {
                         // Reached the outer face without crossing the boundary.
                         return Err(wrong_orientation());
                     }

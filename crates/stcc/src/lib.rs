@@ -16,8 +16,11 @@
 //!    or both blue (junctions: see [`JunctionRule`]).
 //!
 //! ## How T2 is built
-//! T1 is one `bulk_load_cdt` per region; faces inside the region are found by parity (a flood
-//! fill that flips at every constraint edge) and cross-checked against the boundary orientation.
+//! T1 is one `try_bulk_load_cdt` per region (crossing boundary edges become typed errors, not
+//! panics). The faces inside the region are found by a flood fill that never crosses a
+//! constraint edge, seeded from the faces left of the boundary edges, and that fails on reaching
+//! the outer face or the right side of a boundary edge: what it marks is exactly the parity
+//! (even-odd) inside, checked against the rings' orientation, without a centroid test.
 //! T2 is then written directly as index arrays, T1 triangle by T1 triangle, without inserting
 //! anything into spade (which would re-Delaunay and undo the paper's construction):
 //! - **2a**: every internal T1 edge joins two non-green vertices, so every one gets a green

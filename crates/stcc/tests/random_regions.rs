@@ -376,6 +376,7 @@ struct Tally {
     regions: Cell<usize>,
     steiner: Cell<usize>,
     repairs: Cell<usize>,
+    repairs_both_colours: Cell<usize>,
     pinched: Cell<usize>,
     with_holes: Cell<usize>,
 }
@@ -410,6 +411,11 @@ fn check_region(region: &ColouredPolygon, tally: &Tally) -> Result<(), TestCaseE
             s.min_angle_t2,
             s.alpha_t1 / 5.0
         );
+        if rule == JunctionRule::BothColours {
+            tally
+                .repairs_both_colours
+                .set(tally.repairs_both_colours.get() + s.steiner_repairs);
+        }
         if rule == JunctionRule::NeitherColour {
             tally
                 .worst_ratio
@@ -458,6 +464,7 @@ fn tally() -> Tally {
         regions: Cell::new(0),
         steiner: Cell::new(0),
         repairs: Cell::new(0),
+        repairs_both_colours: Cell::new(0),
         pinched: Cell::new(0),
         with_holes: Cell::new(0),
     }
@@ -465,14 +472,15 @@ fn tally() -> Tally {
 
 fn report(name: &str, t: &Tally) {
     println!(
-        "{name}: {} regions ({} with holes, {} pinched), worst min_angle_t2/alpha = {:.4} (1/{:.2}), {} Steiner points, {} 2c repairs",
+        "{name}: {} regions ({} with holes, {} pinched), worst min_angle_t2/alpha = {:.4} (1/{:.2}), {} Steiner points, {} 2c repairs ({} with junctions as both colours)",
         t.regions.get(),
         t.with_holes.get(),
         t.pinched.get(),
         t.worst_ratio.get(),
         1.0 / t.worst_ratio.get(),
         t.steiner.get(),
-        t.repairs.get()
+        t.repairs.get(),
+        t.repairs_both_colours.get()
     );
 }
 
