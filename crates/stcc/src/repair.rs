@@ -239,15 +239,19 @@ pub(crate) fn repair(t1: T1, rule: JunctionRule) -> Result<RegionTriangulation, 
     // argument below no other green–green edge of T2 can be illegal, and no repair creates one,
     // so the loop runs exactly `illegal.len()` (≤ number of T1 triangles) times and terminates.
     //
-    // Green–green edges after 2b: 2a's half edges and (i)'s edges have a boundary endpoint; (iii)'s
-    // midlines all border the all-green middle triangle, so they are legal; only (ii)'s midline
-    // m0–m1 may be illegal. Repair: t = the trapezoid piece sharing the midline, e = its
-    // diagonal (an edge of t other than the midline, strictly inside the T1 triangle, so never a
-    // boundary edge — constraint 1), D = midpoint of e joined to the opposite vertices of both
-    // pieces sharing e. Afterwards the midline borders the all-green triangle (m0, m1, D); the new
-    // green–green edges D–m0 / D–m1 each border a triangle whose third vertex is green; and every
-    // old edge whose opposite vertex changed now sees D, which is green. So the repaired edge is
-    // legal, no new illegal edge appears, and the two pieces are touched by no other item.
+    // Green–green edges after 2b: 2a's half edges, (i)'s new edges and (ii)'s diagonals all have
+    // a T1 (non-green) endpoint; (iii)'s midlines all border the all-green middle triangle, so
+    // they are legal; only (ii)'s midline m0–m1 may be illegal. Repair, one of the choices the
+    // paper allows: t = the trapezoid piece sharing the midline, e = its diagonal, D = midpoint
+    // of e joined to the opposite vertices of both pieces sharing e. (Any edge of t other than
+    // the midline joins a green vertex to t's third vertex, so it is never a boundary edge and D
+    // is strictly inside: constraint 1. The diagonal is moreover inside the T1 triangle, so every
+    // repair stays inside its own T1 triangle and no triangle is split twice: that is what keeps
+    // the angle bound, see docs/QUALITY.md.) Afterwards the midline borders the all-green
+    // triangle (m0, m1, D); the new green–green edges D–m0 / D–m1 each border a triangle whose
+    // third vertex is green; every old edge whose opposite vertex changed now sees D, which is
+    // green. So the repaired edge is legal, no new illegal edge appears, and the two pieces are
+    // touched by no other item.
     let steiner_repairs = illegal.len();
     for item in &illegal {
         let [p, q] = item.diagonal;
