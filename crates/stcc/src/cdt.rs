@@ -218,6 +218,9 @@ struct FaceRecord {
     half_edges: [u32; 3],
     /// The face across half-edge `i` (spade's `OUTER_FACE`: the outer face).
     neighbours: [u32; 3],
+    /// The flood fill has reached this face (kept in the record: the check then loads the
+    /// record the fill will read next anyway).
+    visited: bool,
 }
 
 fn positions_of(
@@ -435,8 +438,7 @@ pub(crate) fn build(region: &ColouredPolygon) -> Result<T1, StccError> {
 
     // The flood fill. Triangles come out in flood order, internal edges are numbered when first
     // met.
-    let mut visited = vec![false; faces.len()];
-    visited[outer] = true; // never enter the outer face
+    faces[outer].visited = true; // never enter the outer face
     let mut stack: Vec<u32> = Vec::new();
     let mut internal_edges: Vec<[u32; 2]> = Vec::with_capacity(total);
     let mut triangles: Vec<[u32; 3]> = Vec::with_capacity(total);
@@ -449,10 +451,10 @@ pub(crate) fn build(region: &ColouredPolygon) -> Result<T1, StccError> {
         if seed as usize == outer {
             return Err(wrong_orientation());
         }
-        if visited[seed as usize] {
+        if faces[seed as usize].visited {
             continue;
         }
-        visited[seed as usize] = true;
+        faces[seed as usize].visited = true;
         stack.push(seed);
         while let Some(f) = stack.pop() {
             let record = faces[f as usize];
@@ -481,8 +483,8 @@ pub(crate) fn build(region: &ColouredPolygon) -> Result<T1, StccError> {
                         // Reached the outer face without crossing the boundary.
                         return Err(wrong_orientation());
                     }
-                    if !visited[g] {
-                        visited[g] = true;
+                    if !faces[g].visited {
+                        faces[g].visited = true;
                         stack.push(g as u32);
                     }
                     if info == EDGE_UNNUMBERED {
