@@ -42,13 +42,21 @@ fn constraint_3_catches_the_unrepaired_fig3() {
     assert_eq!(t2.stats.steiner_repairs, 1);
     t2.triangles.retain(|t| !t.vertices.contains(&d));
     t2.vertices.pop();
-    // Vertices: B = 0, C = 1, A = 3, m_AC = 5, m_AB = 6; the diagonal was B–m_AC.
+    let at = |x: f64, y: f64| {
+        t2.vertices
+            .iter()
+            .position(|v| v.position == DVec2::new(x, y))
+            .expect("vertex") as u32
+    };
+    let (b, c, a) = (at(0.0, 0.0), at(4.0, 0.0), at(1.0, 3.0));
+    let (m_ac, m_ab) = (at(2.5, 1.5), at(0.5, 1.5));
+    // The diagonal was B–m_AC.
     t2.triangles.push(RegionTriangle {
-        vertices: [0, 1, 5],
+        vertices: [b, c, m_ac],
         boundary: [Some(B), None, None],
     });
     t2.triangles.push(RegionTriangle {
-        vertices: [0, 5, 6],
+        vertices: [b, m_ac, m_ab],
         boundary: [None; 3],
     });
     tiles(&r, &t2).expect("still a tiling");
@@ -63,7 +71,11 @@ fn constraint_3_catches_the_unrepaired_fig3() {
     edge.sort_unstable();
     opposite.sort_unstable();
     // The midline m_AC–m_AB with A and B (both blue) opposite.
-    assert_eq!((edge, opposite), ([5, 6], [0, 3]));
+    let sorted = |mut pair: [u32; 2]| {
+        pair.sort_unstable();
+        pair
+    };
+    assert_eq!((edge, opposite), (sorted([m_ac, m_ab]), sorted([a, b])));
 }
 
 #[test]

@@ -11,10 +11,8 @@ use strata_stcc::svg::{SvgStyle, render_pair};
 fn snapshot(name: &str, region: &ColouredPolygon) -> (RegionTriangulation, RegionTriangulation) {
     let (t1, t2) = triangulate_checked(region);
     insta::assert_snapshot!(format!("{name}_listing"), listing(&t2));
-    let style = SvgStyle {
-        labels: true,
-        ..SvgStyle::default()
-    };
+    // No vertex labels: they would tie the drawing to the numbering of Steiner points.
+    let style = SvgStyle::default();
     insta::assert_snapshot!(format!("{name}_svg"), render_pair(&t1, &t2, &style));
     (t1, t2)
 }
