@@ -40,7 +40,10 @@ impl EdgeTable {
     /// # Panics
     /// When the mesh has 2^31 triangles or more.
     pub fn new(mesh: &TriMesh) -> Self {
-        assert!(mesh.triangles.len() < 1 << 31, "EdgeTable holds < 2^31 triangles");
+        assert!(
+            mesh.triangles.len() < 1 << 31,
+            "EdgeTable holds < 2^31 triangles"
+        );
         let mut records: Vec<(u64, u32)> = Vec::with_capacity(mesh.triangles.len() * 3);
         for (t, tri) in mesh.triangles.iter().enumerate() {
             let t = (t as u32) << 1;

@@ -42,15 +42,36 @@ const RED: &str = "#d62728";
 const GREEN: &str = "#2ca02c";
 const PURPLE: &str = "#8e44ad";
 const GREY: &str = "#999999";
+const WALL: &str = "#444444";
 
 /// One triangulation as a standalone SVG document.
 pub fn render(tri: &RegionTriangulation, style: &SvgStyle) -> String {
-    render_panels(&[("", tri)], style)
+    render_panels(&[("", tri)], &Marks::default(), style)
 }
 
 /// T1 and T2 of one region side by side, titled, on a common scale.
 pub fn render_pair(t1: &RegionTriangulation, t2: &RegionTriangulation, style: &SvgStyle) -> String {
-    render_panels(&[("T1", t1), ("T2", t2)], style)
+    render_panels(&[("T1", t1), ("T2", t2)], &Marks::default(), style)
+}
+
+/// Things drawn on every panel besides the triangulations: a layer's walls (contour pieces both
+/// slices share, drawn as thick dark grey lines under everything) and its junctions (purple
+/// rings).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Marks {
+    /// Wall pieces, each from start to end.
+    pub walls: Vec<[DVec2; 2]>,
+    /// Junction positions.
+    pub junctions: Vec<DVec2>,
+}
+
+/// Titled panels (for example a whole layer's T1 and T2) with walls and junctions marked.
+pub fn render_layer(
+    panels: &[(&str, &RegionTriangulation)],
+    marks: &Marks,
+    style: &SvgStyle,
+) -> String {
+    render_panels(panels, marks, style)
 }
 
 /// Maps plane coordinates to one panel's pixels (y up in the plane, down in SVG).
@@ -84,14 +105,21 @@ fn number(x: f64, decimals: usize) -> String {
     }
 }
 
-fn render_panels(panels: &[(&str, &RegionTriangulation)], style: &SvgStyle) -> String {
+fn render_panels(
+    panels: &[(&str, &RegionTriangulation)],
+    marks: &Marks,
+    style: &SvgStyle,
+) -> String {
     let mut min = DVec2::splat(f64::INFINITY);
     let mut max = DVec2::splat(f64::NEG_INFINITY);
-    for (_, tri) in panels {
-        for v in &tri.vertices {
-            min = min.min(v.position);
-            max = max.max(v.position);
-        }
+    let marked = marks.walls.iter().flatten().chain(&marks.junctions);
+    for p in panels
+        .iter()
+        .flat_map(|(_, tri)| tri.vertices.iter().map(|v| &v.position))
+        .chain(marked)
+    {
+        min = min.min(*p);
+        max = max.max(*p);
     }
     if !min.x.is_finite() {
         min = DVec2::ZERO;
@@ -136,12 +164,57 @@ fn render_panels(panels: &[(&str, &RegionTriangulation)], style: &SvgStyle) -> S
                 n(frame.offset_x + style.margin)
             );
         }
+        draw_walls(&mut out, &marks.walls, &frame, style);
         draw_edges(&mut out, tri, &frame, style);
         draw_vertices(&mut out, tri, &frame, style);
+        draw_junctions(&mut out, &marks.junctions, &frame, style);
         let _ = writeln!(out, "</g>");
     }
     out.push_str("</svg>\n");
     out
+}
+
+fn draw_walls(out: &mut String, walls: &[[DVec2; 2]], frame: &Frame, style: &SvgStyle) {
+    let n = |x: f64| number(x, style.decimals);
+    let mut lines: Vec<String> = walls
+        .iter()
+        .map(|[a, b]| {
+            let (p, q) = (frame.map(*a), frame.map(*b));
+            format!(
+                r#"<line x1="{}" y1="{}" x2="{}" y2="{}" stroke="{WALL}" stroke-width="5" stroke-linecap="round"/>"#,
+                n(p.x),
+                n(p.y),
+                n(q.x),
+                n(q.y)
+            )
+        })
+        .collect();
+    lines.sort_unstable();
+    for line in lines {
+        out.push_str(&line);
+        out.push('\n');
+    }
+}
+
+fn draw_junctions(out: &mut String, junctions: &[DVec2], frame: &Frame, style: &SvgStyle) {
+    let n = |x: f64| number(x, style.decimals);
+    let mut rings: Vec<String> = junctions
+        .iter()
+        .map(|j| {
+            let p = frame.map(*j);
+            format!(
+                r#"<circle cx="{}" cy="{}" r="{}" fill="none" stroke="{PURPLE}" stroke-width="1.5"/>"#,
+                n(p.x),
+                n(p.y),
+                n(style.vertex_radius * 2.5)
+            )
+        })
+        .collect();
+    rings.sort_unstable();
+    for ring in rings {
+        out.push_str(&ring);
+        out.push('\n');
+    }
 }
 
 fn draw_edges(out: &mut String, tri: &RegionTriangulation, frame: &Frame, style: &SvgStyle) {

@@ -1,0 +1,256 @@
+//! `strata build IN -o OUT`: reconstruct every object and write one mesh file.
+
+use std::io::{IsTerminal, Write};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use strata::core::NamedMesh;
+use strata::io::{MeshFormat, WriteOptions};
+use strata::lift::GreenHeight;
+use strata::{Caps, ObjectReconstruction, Options, Reconstruction, RunReport};
+
+use crate::Failure;
+use crate::input::{Input, read_input};
+
+/// Arguments of `strata build`.
+#[derive(clap::Args, Debug, Clone)]
+#[command(
+    after_help = "Examples:\n  strata build fixtures/y-branch.json -o y-branch.glb --report y-branch-report.json\n  strata build plan.dcm --roi Liver --roi Heart -o organs.obj --optimise=3\n\nExit status: 0 ok, 1 bad input (nothing is written), 2 internal error."
+)]
+pub struct BuildArgs {
+    /// The contour file: strata-contours/1 JSON or DICOM RTSTRUCT, recognised by content.
+    pub input: PathBuf,
+    /// The mesh file to write; the format follows the extension (.glb .obj .stl .ply) unless
+    /// --format says otherwise.
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Also write the full quality report as JSON.
+    #[arg(long, value_name = "FILE")]
+    pub report: Option<PathBuf>,
+    /// How the first and last slice are closed.
+    #[arg(long, value_enum, default_value_t = CapsArg::Flat)]
+    pub caps: CapsArg,
+    /// Height of the green Steiner points between two slices.
+    #[arg(long, value_enum, default_value_t = GreenArg::Mid)]
+    pub green_height: GreenArg,
+    /// Run the dihedral-angle optimiser (paper §3) for up to PASSES passes (2 when no number is
+    /// given). Contour edges stay locked.
+    #[arg(long, value_name = "PASSES", num_args = 0..=1, require_equals = true, default_missing_value = "2")]
+    pub optimise: Option<usize>,
+    /// With --optimise: let the optimiser split contour edges too (the mesh then no longer
+    /// contains every input contour edge; the report says so).
+    #[arg(long, requires = "optimise")]
+    pub optimise_unlocked: bool,
+    /// Only these objects (ROI names in RTSTRUCT, object names in JSON); repeatable.
+    #[arg(long = "roi", value_name = "NAME")]
+    pub rois: Vec<String>,
+    /// Worker threads (default: one per core).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Output format, overriding the extension: glb, obj, stl, stl-ascii, ply.
+    #[arg(long)]
+    pub format: Option<String>,
+    /// Also write a shaded picture of the mesh beside the output (OUT with .svg).
+    #[arg(long)]
+    pub picture: bool,
+    /// No progress bar and no summary.
+    #[arg(short, long)]
+    pub quiet: bool,
+}
+
+/// `--caps`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CapsArg {
+    /// The triangulated slice region at the slice's height.
+    Flat,
+    /// Interpolate to an empty slice half a slice spacing beyond.
+    Tent,
+}
+
+/// `--green-height`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GreenArg {
+    /// Half-way between the slices (the paper; Theorem 3 assumes it).
+    Mid,
+    /// By distance to the lower and upper contour (smoother; no Theorem 3 bound).
+    Distance,
+}
+
+/// The reconstruction options `args` ask for.
+pub fn options(args: &BuildArgs) -> Options {
+    Options {
+        caps: match args.caps {
+            CapsArg::Flat => Caps::Flat,
+            CapsArg::Tent => Caps::Tent,
+        },
+        green_height: match args.green_height {
+            GreenArg::Mid => GreenHeight::Mid,
+            GreenArg::Distance => GreenHeight::Distance,
+        },
+        optimise: args.optimise.map(|passes| strata::dihedral::OptimiseOptions {
+            max_passes: passes,
+            lock_contours: !args.optimise_unlocked,
+            ..Default::default()
+        }),
+        threads: args.threads,
+        ..Options::default()
+    }
+}
+
+/// The mesh format for `output`, from `--format` or the extension.
+pub fn mesh_format(output: &Path, format: Option<&str>) -> Result<MeshFormat, Failure> {
+    let chosen = match format {
+        Some(name) => name.parse::<MeshFormat>().map_err(|e| e.to_string()),
+        None => MeshFormat::from_path(output).map_err(|e| e.to_string()),
+    };
+    chosen.map_err(|e| {
+        Failure::BadInput(format!(
+            "error: {e}\n  help: name the output .glb, .obj, .stl or .ply, or pass --format"
+        ))
+    })
+}
+
+/// Runs the reconstruction with a progress bar on a terminal.
+pub fn reconstruct(input: &Input, options: &Options, quiet: bool) -> Result<Reconstruction, Failure> {
+    let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
+        let bar = indicatif::ProgressBar::new(0);
+        bar.set_style(
+            indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} layers ({eta})")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+                .progress_chars("=> "),
+        );
+        bar.set_message("reconstructing");
+        bar
+    });
+    let progress = |p: strata::Progress| {
+        if let Some(bar) = &bar {
+            bar.set_length(p.total as u64);
+            bar.set_position(p.done as u64);
+        }
+    };
+    let result = strata::reconstruct_with_progress(&input.stack, options, &progress);
+    if let Some(bar) = &bar {
+        bar.finish_and_clear();
+    }
+    result.map_err(|error| {
+        if error.is_input_error() {
+            Failure::BadInput(format!("error: {error}"))
+        } else {
+            Failure::Internal(error.to_string())
+        }
+    })
+}
+
+/// What `build` and `demo` write.
+pub struct Outputs<'a> {
+    /// The mesh file.
+    pub mesh: &'a Path,
+    /// Its format.
+    pub format: MeshFormat,
+    /// The JSON report, when asked for.
+    pub report: Option<&'a Path>,
+    /// The picture, when asked for.
+    pub picture: Option<PathBuf>,
+}
+
+/// Writes the mesh, the report and the picture, each atomically.
+pub fn write_outputs(
+    result: &Reconstruction,
+    input_name: &str,
+    units: Option<&str>,
+    outputs: &Outputs,
+) -> Result<(), Failure> {
+    let meshes: Vec<NamedMesh> = result
+        .objects
+        .iter()
+        .map(|o| NamedMesh {
+            name: o.name.clone(),
+            mesh: o.mesh.clone(),
+        })
+        .collect();
+    strata::io::write_meshes(outputs.mesh, &meshes, outputs.format, &WriteOptions::default())
+        .map_err(|e| Failure::Write(e.to_string()))?;
+    if let Some(path) = outputs.report {
+        let json = RunReport::new(input_name, units, result).to_json();
+        strata::io::write_atomically(path, true, |w| w.write_all(json.as_bytes()))
+            .map_err(|e| Failure::Write(e.to_string()))?;
+    }
+    if let Some(path) = &outputs.picture {
+        let svg = crate::picture::mesh_picture(&meshes);
+        strata::io::write_atomically(path, true, |w| w.write_all(svg.as_bytes()))
+            .map_err(|e| Failure::Write(e.to_string()))?;
+    }
+    Ok(())
+}
+
+/// One line per object for people.
+pub fn print_summary(
+    out: &mut impl Write,
+    result: &Reconstruction,
+    units: Option<&str>,
+) -> std::io::Result<()> {
+    let unit = units.map(|u| format!(" {u}³")).unwrap_or_default();
+    for object in &result.objects {
+        writeln!(out, "{}", object_line(object, &unit))?;
+    }
+    Ok(())
+}
+
+fn object_line(object: &ObjectReconstruction, unit: &str) -> String {
+    let r = &object.report;
+    let watertight = if r.mesh.watertight && r.mesh.non_manifold_vertices == 0 {
+        "watertight"
+    } else {
+        "NOT watertight"
+    };
+    let bound = match r.alpha_over_8 {
+        Some(b) => format!(" (α/8 = {b:.2}°)"),
+        None => String::new(),
+    };
+    format!(
+        "  {}: {} triangles, {watertight}, volume {:.6}{unit}, min dihedral {:.2}°{bound}, {:.2} s",
+        object.name,
+        r.mesh.triangles,
+        r.mesh.volume,
+        r.mesh.min_dihedral,
+        r.times.total()
+    )
+}
+
+/// Runs `strata build`.
+pub fn run(args: &BuildArgs, out: &mut impl Write) -> Result<(), Failure> {
+    let started = Instant::now();
+    let format = mesh_format(&args.output, args.format.as_deref())?;
+    let input = read_input(&args.input, &args.rois)?;
+    let result = reconstruct(&input, &options(args), args.quiet)?;
+    let picture = args.picture.then(|| args.output.with_extension("svg"));
+    write_outputs(
+        &result,
+        &args.input.display().to_string(),
+        input.stack.units.as_deref(),
+        &Outputs {
+            mesh: &args.output,
+            format,
+            report: args.report.as_deref(),
+            picture: picture.clone(),
+        },
+    )?;
+    if !args.quiet {
+        print_summary(out, &result, input.stack.units.as_deref())?;
+        writeln!(
+            out,
+            "wrote {}{}{} in {:.2} s",
+            args.output.display(),
+            args.report
+                .as_ref()
+                .map(|p| format!(", {}", p.display()))
+                .unwrap_or_default(),
+            picture
+                .as_ref()
+                .map(|p| format!(", {}", p.display()))
+                .unwrap_or_default(),
+            started.elapsed().as_secs_f64()
+        )?;
+    }
+    Ok(())
+}

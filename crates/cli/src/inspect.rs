@@ -1,0 +1,114 @@
+//! `strata inspect IN --layer K -o layer.svg`: one layer's overlay and STCC triangulation.
+
+use std::io::Write;
+use std::path::PathBuf;
+
+use strata::core::{RegionTriangulation, RegionTriangle};
+use strata::stcc::svg::{Marks, SvgStyle, render_layer};
+use strata::{LayerInspection, Options};
+
+use crate::Failure;
+use crate::input::read_input;
+
+/// Arguments of `strata inspect`.
+#[derive(clap::Args, Debug, Clone)]
+#[command(
+    after_help = "Example:\n  strata inspect fixtures/y-branch.json --layer 12 -o layer12.svg\n\nDraws T1 (the constrained Delaunay triangulation) and T2 (after the colour repairs) of every\nregion of the layer side by side, like the paper's figures: blue edges lie on the lower slice's\ncontour, red on the upper's; green dots are Steiner points, purple rings junctions, thick grey\nlines walls.\n\nExit status: 0 ok, 1 bad input (nothing is written), 2 internal error."
+)]
+pub struct InspectArgs {
+    /// The contour file (JSON or RTSTRUCT).
+    pub input: PathBuf,
+    /// The object (needed when the file holds more than one).
+    #[arg(long)]
+    pub object: Option<String>,
+    /// The layer: between slice K and slice K + 1 (counting from 0).
+    #[arg(long, value_name = "K")]
+    pub layer: usize,
+    /// The SVG file to write.
+    #[arg(short, long)]
+    pub output: PathBuf,
+}
+
+/// Runs `strata inspect`.
+pub fn run(args: &InspectArgs, out: &mut impl Write) -> Result<(), Failure> {
+    let input = read_input(&args.input, &[])?;
+    let objects = &input.stack.objects;
+    let object = match &args.object {
+        Some(name) => objects.iter().find(|o| &o.name == name),
+        None if objects.len() == 1 => objects.first(),
+        None => None,
+    }
+    .ok_or_else(|| {
+        let names: Vec<String> = objects.iter().map(|o| format!("{:?}", o.name)).collect();
+        Failure::BadInput(format!(
+            "error: {}: {}\n  help: pass --object with one of {}",
+            args.input.display(),
+            match &args.object {
+                Some(name) => format!("no object named {name:?}"),
+                None => "the file holds several objects".to_owned(),
+            },
+            names.join(", ")
+        ))
+    })?;
+    let inspection = strata::inspect_layer(object, args.layer, &Options::default()).map_err(|e| {
+        if e.is_input_error() {
+            Failure::BadInput(format!("error: {e}"))
+        } else {
+            Failure::Internal(e.to_string())
+        }
+    })?;
+    let svg = draw(&inspection);
+    strata::io::write_atomically(&args.output, true, |w| w.write_all(svg.as_bytes()))
+        .map_err(|e| Failure::Write(e.to_string()))?;
+    let o = &inspection.overlay;
+    writeln!(
+        out,
+        "layer {} of {:?} (z {} to {}): {} falling and {} rising region(s), {} wall piece(s), {} junction(s); wrote {}",
+        args.layer,
+        object.name,
+        inspection.z_lower,
+        inspection.z_upper,
+        o.falling.len(),
+        o.rising.len(),
+        o.walls.len(),
+        o.junctions.len(),
+        args.output.display()
+    )?;
+    Ok(())
+}
+
+/// The layer's T1 and T2 panels with walls and junctions marked.
+pub fn draw(inspection: &LayerInspection) -> String {
+    let marks = Marks {
+        walls: inspection
+            .overlay
+            .walls
+            .iter()
+            .map(|w| [w.start.position, w.end.position])
+            .collect(),
+        junctions: inspection.overlay.junctions.iter().map(|j| j.position).collect(),
+    };
+    let (t1, t2) = (merge(&inspection.t1), merge(&inspection.t2));
+    render_layer(
+        &[("T1 (constrained Delaunay)", &t1), ("T2 (STCC)", &t2)],
+        &marks,
+        &SvgStyle {
+            panel_width: 500.0,
+            ..SvgStyle::default()
+        },
+    )
+}
+
+/// The regions of a layer as one triangulation, for drawing (they are disjoint).
+fn merge(regions: &[RegionTriangulation]) -> RegionTriangulation {
+    let mut all = RegionTriangulation::default();
+    for region in regions {
+        let offset = all.vertices.len() as u32;
+        all.vertices.extend_from_slice(&region.vertices);
+        all.triangles.extend(region.triangles.iter().map(|t| RegionTriangle {
+            vertices: t.vertices.map(|v| v + offset),
+            boundary: t.boundary,
+        }));
+    }
+    all
+}
