@@ -170,15 +170,13 @@ pub(crate) fn repair(t1: T1, rule: JunctionRule) -> Result<RegionTriangulation, 
         let illegal_edges = mids.iter().filter(|m| m.is_some()).count();
         match illegal_edges {
             0 => {
-                if tags[0] == tags[1] && tags[1] == tags[2] {
-                    // One colour: constraints 1–3 hold without a Steiner point.
-                    b.push_measured(tri, tags);
-                } else {
-                    // A whole region (or pinched lobe) that is one mixed triangle: the paper adds
-                    // nothing, but its junction corners need an internal edge to a green vertex.
-                    split_at_incentre(&mut b, tri, tags)?;
-                    steiner_extra += 1;
-                }
+                // A whole region (or pinched lobe) that is one triangle. The paper adds nothing.
+                // Mixed colours: its junction corners need an internal edge to a green vertex.
+                // One colour: constraints 1–3 would hold as it is, but the lifted triangle would
+                // lie flat in the slice plane, while every larger region bounded by one slice
+                // rises to a tent; a green point makes it close the same way.
+                split_at_incentre(&mut b, tri, tags)?;
+                steiner_extra += 1;
             }
             1 => {
                 // (i) Join the midpoint of the illegal edge to the opposite vertex.

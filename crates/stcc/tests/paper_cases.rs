@@ -144,11 +144,13 @@ fn single_mixed_triangle_gets_its_incentre() {
 
 /// A single-coloured single triangle needs nothing.
 #[test]
-fn single_blue_triangle_stays() {
+fn single_blue_triangle_gets_a_green_point() {
+    // Not required by constraints 1-3, but without it the lifted triangle would lie flat in the
+    // slice plane while larger one-colour regions rise to a tent.
     let r = region((&[(0.0, 0.0), (4.0, 0.0), (1.0, 3.0)], &[B, B, B]), &[]);
     let (_, t2) = triangulate_checked(&r);
-    assert_eq!(t2.stats.steiner_total(), 0);
-    assert_eq!(t2.triangles.len(), 1);
+    assert_eq!(t2.stats.steiner_extra, 1);
+    assert_eq!(t2.triangles.len(), 3);
 }
 
 /// A square with a square hole, blue outside and red inside (a ring-shaped rising region).
@@ -185,8 +187,9 @@ fn pinched_bow_tie() {
     // The pinch is one vertex.
     assert_eq!(t1.vertices.len(), 5);
     assert_eq!(t1.triangles.len(), 2);
-    // The left lobe is all blue (no Steiner point); the right lobe is mixed (incentre).
-    assert_eq!(t2.stats.steiner_extra, 1);
+    // Each lobe is one triangle and gets its incentre: the right one because it is mixed, the
+    // left (all blue) so that it does not lie flat when lifted.
+    assert_eq!(t2.stats.steiner_extra, 2);
     assert_eq!(t2.vertices[1].colour, VertexColour::Junction);
 }
 
