@@ -16,6 +16,9 @@ fn main() {
     )
     .unwrap();
     for o in &r.objects {
+        println!("touching split {} shared {}", o.report.touching_vertices_split, o.report.touching_edges);
+        let mut again = o.mesh.clone();
+        println!("again: {:?}", strata::lift::separate_sheets(&mut again));
         let m = &o.mesh;
         for e in strata::core::checks::edge_uses(m) {
             if e.uses.len() > 2 {

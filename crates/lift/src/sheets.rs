@@ -60,8 +60,27 @@ pub fn separate_sheets(mesh: &mut TriMesh) -> SheetSeparation {
         return result;
     }
     let incident = incident_triangles(mesh);
-    for v in candidates {
-        result.vertices_split += split_vertex(mesh, &partner, v, &incident[v as usize]);
+    // Find every candidate's fans on the mesh as it is, then split: splitting one vertex while
+    // others are still being examined would change the triangles their fans are read from.
+    let fans: Vec<(u32, Vec<usize>, usize)> = candidates
+        .into_iter()
+        .map(|v| {
+            let (labels, count) = fans_of(mesh, &partner, v, &incident[v as usize]);
+            (v, labels, count)
+        })
+        .collect();
+    for (v, labels, count) in fans {
+        if count > 1 {
+            let position = mesh.positions[v as usize];
+            let class = mesh.classes[v as usize];
+            let copies: Vec<u32> = (1..count).map(|_| mesh.push_vertex(position, class)).collect();
+            for (&(t, corner), &fan) in incident[v as usize].iter().zip(&labels) {
+                if fan > 0 {
+                    mesh.triangles[t as usize][corner as usize] = copies[fan - 1];
+                }
+            }
+            result.vertices_split += count - 1;
+        }
     }
     result
 }
@@ -191,15 +210,15 @@ fn compare_around(a: DVec3, b: DVec3, reference: DVec3, p: DVec3, q: DVec3) -> O
     }
 }
 
-/// Splits one vertex into one copy per fan of its corners. Two triangles around `v` are in one
-/// fan when they share an edge through `v` and are each other's partner across it: the only
-/// other triangle on a manifold edge, the paired one on an over-used edge.
-fn split_vertex(
-    mesh: &mut TriMesh,
+/// Labels the corners of vertex `v` by fan. Two triangles around `v` are in one fan when they
+/// share an edge through `v` and are each other's partner across it: the only other triangle on
+/// a manifold edge, the paired one on an over-used edge. Returns the labels and the fan count.
+fn fans_of(
+    mesh: &TriMesh,
     partner: &HashMap<(u32, u8), u32>,
     v: u32,
     corners: &[(u32, u8)],
-) -> usize {
+) -> (Vec<usize>, usize) {
     let tris = &mesh.triangles;
     // The far end of the edge in `slot` of triangle t.
     let other_end = |t: u32, slot: u8| {
@@ -243,20 +262,7 @@ fn split_vertex(
         }
         fans += 1;
     }
-    if fans <= 1 {
-        return 0;
-    }
-    let position = mesh.positions[v as usize];
-    let class = mesh.classes[v as usize];
-    let copies: Vec<u32> = (1..fans)
-        .map(|_| mesh.push_vertex(position, class))
-        .collect();
-    for (i, &(t, corner)) in corners.iter().enumerate() {
-        if fan[i] > 0 {
-            mesh.triangles[t as usize][corner as usize] = copies[fan[i] - 1];
-        }
-    }
-    fans - 1
+    (fan, fans)
 }
 
 #[cfg(test)]
