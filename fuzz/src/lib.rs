@@ -16,9 +16,13 @@ pub fn json(data: &[u8]) {
     let _ = strata_io::sniff_contour_format(data);
 }
 
+/// A target: its name (the directory name under `seeds/`, `regressions/` and `corpus/`) and
+/// entry point.
+pub type Target = (&'static str, fn(&[u8]));
+
 /// Every target by name, for the replay harness.
-pub fn targets() -> Vec<(&'static str, fn(&[u8]))> {
-    let targets: Vec<(&'static str, fn(&[u8]))> = vec![("rtstruct", rtstruct)];
+pub fn targets() -> Vec<Target> {
+    let targets: Vec<Target> = vec![("rtstruct", rtstruct)];
     #[cfg(feature = "json")]
     let targets = {
         let mut targets = targets;

@@ -146,7 +146,7 @@ fn main() {
         let mut executions: u64 = 0;
         let mut slowest = Duration::ZERO;
         while start.elapsed() < budget {
-            let input = if rng.next() % 4 == 0 {
+            let input = if rng.next().is_multiple_of(4) {
                 let len = rng.below(MAX_RANDOM_LEN);
                 (0..len).map(|_| rng.next() as u8).collect()
             } else {

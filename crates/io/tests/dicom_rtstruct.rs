@@ -1,6 +1,7 @@
 //! The RTSTRUCT reader on structure sets this suite writes itself with dicom-object (no patient
 //! data in the repository), on malformed ones, and on random and mutated bytes.
 #![cfg(feature = "dicom")]
+#![allow(clippy::unwrap_used)] // test helpers, outside #[test] functions
 
 use std::path::{Path, PathBuf};
 

@@ -1,6 +1,7 @@
 //! Every mesh writer's output is read back by an independent reader (the gltf crate for glb,
 //! tobj for OBJ, small readers below for PLY and STL) and compared with the meshes written;
 //! glb files also pass a structural validator; failed writes leave the target untouched.
+#![allow(clippy::unwrap_used)] // test helpers, outside #[test] functions
 
 use std::path::{Path, PathBuf};
 
