@@ -48,6 +48,25 @@ impl Ring {
     pub fn new(points: Vec<DVec2>) -> Self {
         Ring { points }
     }
+
+    /// Number of distinct points; `-0.0` and `+0.0` count as one coordinate.
+    pub fn distinct_point_count(&self) -> usize {
+        let mut distinct: Vec<(u64, u64)> = self
+            .points
+            .iter()
+            // +0.0 turns -0.0 into +0.0 so that both spellings of zero count as one point.
+            .map(|p| ((p.x + 0.0).to_bits(), (p.y + 0.0).to_bits()))
+            .collect();
+        distinct.sort_unstable();
+        distinct.dedup();
+        distinct.len()
+    }
+
+    /// True when every point lies on one straight line (decided exactly), so the ring encloses
+    /// no area.
+    pub fn is_collinear(&self) -> bool {
+        ring_is_collinear(&self.points)
+    }
 }
 
 /// Limits applied by [`ContourStack::validate`]. Every number here is a policy, not a
@@ -323,23 +342,14 @@ fn validate_ring(
             })?;
         }
     }
-    let mut distinct: Vec<(u64, u64)> = ring
-        .points
-        .iter()
-        // +0.0 turns -0.0 into +0.0 so that both spellings of zero count as one point.
-        .map(|p| ((p.x + 0.0).to_bits(), (p.y + 0.0).to_bits()))
-        .collect();
-    distinct.sort_unstable();
-    distinct.dedup();
-    if distinct.len() < 3 {
+    let distinct = ring.distinct_point_count();
+    if distinct < 3 {
         return Err(ContourError {
             location: Box::new(location.clone()),
-            problem: ContourProblem::TooFewPoints {
-                distinct: distinct.len(),
-            },
+            problem: ContourProblem::TooFewPoints { distinct },
         });
     }
-    if ring_is_collinear(&ring.points) {
+    if ring.is_collinear() {
         return Err(ContourError {
             location: Box::new(location.clone()),
             problem: ContourProblem::Collinear,
