@@ -98,6 +98,19 @@ fn structure_set(
     ])
 }
 
+/// [`sample`] saved as `rs.dcm` in explicit VR little endian.
+fn save_sample(dir: &Path) -> PathBuf {
+    save(dir, "rs.dcm", sample(), uids::EXPLICIT_VR_LITTLE_ENDIAN)
+}
+
+/// A structure set with one ROI, "liver" (number 1), holding `contours`.
+fn liver_only(contours: Vec<InMemDicomObject>) -> InMemDicomObject {
+    structure_set(
+        vec![roi_definition(1, "liver")],
+        vec![roi_contours(1, contours)],
+    )
+}
+
 fn save(dir: &Path, name: &str, object: InMemDicomObject, transfer_syntax: &str) -> PathBuf {
     let path = dir.join(name);
     object
@@ -229,12 +242,7 @@ fn a_structure_set_becomes_one_object_per_roi_with_every_skip_reported() {
 #[test]
 fn roi_selection_picks_by_name_and_lists_the_names_on_a_miss() {
     let dir = tempfile::tempdir().unwrap();
-    let path = save(
-        dir.path(),
-        "rs.dcm",
-        sample(),
-        uids::EXPLICIT_VR_LITTLE_ENDIAN,
-    );
+    let path = save_sample(dir.path());
     let read = read_rtstruct(&path, &RoiSelection::Names(vec!["heart".into()])).unwrap();
     let names: Vec<&str> = read.stack.objects.iter().map(|o| o.name.as_str()).collect();
     assert_eq!(names, ["heart"]);
@@ -298,22 +306,16 @@ fn malformed_structure_sets_are_errors_that_say_where() {
     let message = malformed_message(read_error(dir.path(), object));
     assert!(message.contains("ROI Contour Sequence"), "{message}");
 
-    let odd = structure_set(
-        vec![roi_definition(1, "liver")],
-        vec![roi_contours(
-            1,
-            vec![
-                contour("CLOSED_PLANAR", &square(0.0, 0.0, 1.0, 0.0)),
-                contour_raw(
-                    "CLOSED_PLANAR",
-                    ["0", "0", "0", "1", "0", "0", "1"]
-                        .map(String::from)
-                        .to_vec(),
-                    None,
-                ),
-            ],
-        )],
-    );
+    let odd = liver_only(vec![
+        contour("CLOSED_PLANAR", &square(0.0, 0.0, 1.0, 0.0)),
+        contour_raw(
+            "CLOSED_PLANAR",
+            ["0", "0", "0", "1", "0", "0", "1"]
+                .map(String::from)
+                .to_vec(),
+            None,
+        ),
+    ]);
     let message = malformed_message(read_error(dir.path(), odd));
     assert!(message.contains("ROI \"liver\" contour 1"), "{message}");
     assert!(
@@ -321,35 +323,23 @@ fn malformed_structure_sets_are_errors_that_say_where() {
         "{message}"
     );
 
-    let miscounted = structure_set(
-        vec![roi_definition(1, "liver")],
-        vec![roi_contours(
-            1,
-            vec![contour_raw(
-                "CLOSED_PLANAR",
-                square(0.0, 0.0, 1.0, 0.0)
-                    .iter()
-                    .flatten()
-                    .map(|v| v.to_string())
-                    .collect(),
-                Some(5),
-            )],
-        )],
-    );
+    let miscounted = liver_only(vec![contour_raw(
+        "CLOSED_PLANAR",
+        square(0.0, 0.0, 1.0, 0.0)
+            .iter()
+            .flatten()
+            .map(|v| v.to_string())
+            .collect(),
+        Some(5),
+    )]);
     let message = malformed_message(read_error(dir.path(), miscounted));
     assert!(message.contains("says 5"), "{message}");
 
-    let not_numbers = structure_set(
-        vec![roi_definition(1, "liver")],
-        vec![roi_contours(
-            1,
-            vec![contour_raw(
-                "CLOSED_PLANAR",
-                ["a", "b", "c"].map(String::from).to_vec(),
-                None,
-            )],
-        )],
-    );
+    let not_numbers = liver_only(vec![contour_raw(
+        "CLOSED_PLANAR",
+        ["a", "b", "c"].map(String::from).to_vec(),
+        None,
+    )]);
     let message = malformed_message(read_error(dir.path(), not_numbers));
     assert!(message.contains("not numeric"), "{message}");
 
@@ -409,12 +399,7 @@ fn other_dicom_files_and_other_bytes_are_refused() {
 #[test]
 fn a_truncated_file_is_an_error_at_every_length() {
     let dir = tempfile::tempdir().unwrap();
-    let path = save(
-        dir.path(),
-        "rs.dcm",
-        sample(),
-        uids::EXPLICIT_VR_LITTLE_ENDIAN,
-    );
+    let path = save_sample(dir.path());
     let bytes = std::fs::read(&path).unwrap();
     // Every cut point shorter than the whole file: the reader must fail cleanly or (when the cut
     // falls between complete elements) read a consistent prefix, and never panic.

@@ -25,7 +25,7 @@ use dicom_dictionary_std::{tags, uids};
 use dicom_object::file::ReadPreamble;
 use dicom_object::{InMemDicomObject, OpenFileOptions, Tag};
 use strata_core::{
-    ContourError, ContourObject, ContourStack, DVec2, Ring, Slice, ValidationLimits, orient2d,
+    ContourError, ContourObject, ContourStack, DVec2, Ring, Slice, ValidationLimits,
 };
 use thiserror::Error;
 
@@ -515,22 +515,15 @@ fn planar_ring(points: &[[f64; 3]]) -> Result<(f64, Ring), SkipReason> {
     if ring.len() > 1 && ring.first() == ring.last() {
         ring.pop();
     }
-    let mut distinct: Vec<(u64, u64)> = ring
-        .iter()
-        .map(|p| ((p.x + 0.0).to_bits(), (p.y + 0.0).to_bits()))
-        .collect();
-    distinct.sort_unstable();
-    distinct.dedup();
-    if distinct.len() < 3 {
-        return Err(SkipReason::TooFewPoints(distinct.len()));
+    let ring = Ring::new(ring);
+    let distinct = ring.distinct_point_count();
+    if distinct < 3 {
+        return Err(SkipReason::TooFewPoints(distinct));
     }
-    let a = ring[0];
-    if let Some(&b) = ring.iter().find(|&&p| p != a)
-        && ring.iter().all(|&c| orient2d(a, b, c) == 0.0)
-    {
+    if ring.is_collinear() {
         return Err(SkipReason::Collinear);
     }
-    Ok((z, Ring::new(ring)))
+    Ok((z, ring))
 }
 
 /// z as a slice key: `-0.0` and `0.0` are one plane.
