@@ -17,7 +17,7 @@ use json::validation::Checked::Valid;
 use json::validation::USize64;
 use strata_core::{DVec3, NamedMesh, TriMesh};
 
-use super::{WriteOptions, class_code, class_colour};
+use super::{WriteOptions, class_code, class_colour, f32x3_bytes, u32x3_bytes, write_records};
 
 const GLB_MAGIC: &[u8; 4] = b"glTF";
 const GLB_VERSION: u32 = 2;
@@ -290,42 +290,25 @@ fn write_object<W: Write>(
     origin: DVec3,
     options: &WriteOptions,
 ) -> io::Result<()> {
-    for &p in &mesh.positions {
-        out.write_all(&vec3_bytes(local_position(p, origin)))?;
-    }
+    write_records(out, &mesh.positions, |&p| {
+        f32x3_bytes(local_position(p, origin))
+    })?;
     if options.normals {
-        for n in vertex_normals(mesh) {
-            out.write_all(&vec3_bytes(n.as_vec3().to_array()))?;
-        }
+        write_records(out, vertex_normals(mesh), |n| {
+            f32x3_bytes(n.as_vec3().to_array())
+        })?;
     }
     if options.vertex_colours {
-        for &class in &mesh.classes {
-            out.write_all(&class_colour(class))?;
-        }
+        write_records(out, &mesh.classes, |&class| class_colour(class))?;
     }
     if options.vertex_classes {
-        for &class in &mesh.classes {
+        write_records(out, &mesh.classes, |&class| {
             let mut element = [0u8; CLASS_STRIDE];
             element[0] = class_code(class);
-            out.write_all(&element)?;
-        }
+            element
+        })?;
     }
-    for t in &mesh.triangles {
-        let mut bytes = [0u8; 12];
-        for (chunk, index) in bytes.chunks_exact_mut(4).zip(t) {
-            chunk.copy_from_slice(&index.to_le_bytes());
-        }
-        out.write_all(&bytes)?;
-    }
-    Ok(())
-}
-
-fn vec3_bytes(v: [f32; 3]) -> [u8; 12] {
-    let mut bytes = [0u8; 12];
-    for (chunk, value) in bytes.chunks_exact_mut(4).zip(v) {
-        chunk.copy_from_slice(&value.to_le_bytes());
-    }
-    bytes
+    write_records(out, &mesh.triangles, |&t| u32x3_bytes(t))
 }
 
 /// The origin of an object's positions: the centre of its bounds rounded to `f32`, so that the

@@ -397,6 +397,45 @@ fn face_normal([a, b, c]: [DVec3; 3]) -> DVec3 {
     (b - a).cross(c - a).normalize_or_zero()
 }
 
+/// Bytes of encoded records collected before one `write_all`.
+const RECORD_CHUNK_BYTES: usize = 1 << 16;
+
+/// Writes one fixed-size record per item: records are encoded into a reused chunk that is
+/// written whole, so the per-record cost is a copy, not a writer call.
+fn write_records<W: Write, T, const N: usize>(
+    out: &mut W,
+    items: impl IntoIterator<Item = T>,
+    encode: impl Fn(T) -> [u8; N],
+) -> io::Result<()> {
+    let mut chunk = Vec::with_capacity(RECORD_CHUNK_BYTES + N);
+    for item in items {
+        chunk.extend_from_slice(&encode(item));
+        if chunk.len() >= RECORD_CHUNK_BYTES {
+            out.write_all(&chunk)?;
+            chunk.clear();
+        }
+    }
+    out.write_all(&chunk)
+}
+
+/// Little-endian bytes of three `f32`s.
+fn f32x3_bytes(v: [f32; 3]) -> [u8; 12] {
+    let mut bytes = [0u8; 12];
+    for (chunk, value) in bytes.chunks_exact_mut(4).zip(v) {
+        chunk.copy_from_slice(&value.to_le_bytes());
+    }
+    bytes
+}
+
+/// Little-endian bytes of three `u32`s.
+fn u32x3_bytes(v: [u32; 3]) -> [u8; 12] {
+    let mut bytes = [0u8; 12];
+    for (chunk, value) in bytes.chunks_exact_mut(4).zip(v) {
+        chunk.copy_from_slice(&value.to_le_bytes());
+    }
+    bytes
+}
+
 /// Counts the bytes passed through, for [`WriteSummary::bytes`].
 struct CountingWriter<W> {
     inner: W,

@@ -23,9 +23,9 @@
 
 use std::io::{self, Write};
 
-use strata_core::NamedMesh;
+use strata_core::{DVec3, NamedMesh};
 
-use super::{WriteOptions, class_code, line_safe_name};
+use super::{WriteOptions, class_code, line_safe_name, u32x3_bytes, write_records};
 
 pub(super) fn write<W: Write>(
     out: &mut W,
@@ -68,30 +68,37 @@ pub(super) fn write<W: Write>(
     writeln!(out, "element face {faces}")?;
     writeln!(out, "property list uchar uint vertex_indices\nend_header")?;
 
+    let position_bytes = |p: &DVec3| {
+        let mut record = [0u8; 24];
+        for (bytes, value) in record.chunks_exact_mut(8).zip(p.to_array()) {
+            bytes.copy_from_slice(&value.to_le_bytes());
+        }
+        record
+    };
     for named in meshes {
         let mesh = &named.mesh;
-        for (p, &class) in mesh.positions.iter().zip(&mesh.classes) {
-            let mut record = [0u8; 25];
-            for (bytes, value) in record.chunks_exact_mut(8).zip(p.to_array()) {
-                bytes.copy_from_slice(&value.to_le_bytes());
-            }
-            record[24] = class_code(class);
-            let length = if options.vertex_classes { 25 } else { 24 };
-            out.write_all(&record[..length])?;
+        if options.vertex_classes {
+            let vertices = mesh.positions.iter().zip(&mesh.classes);
+            write_records(out, vertices, |(p, &class)| {
+                let mut record = [0u8; 25];
+                record[..24].copy_from_slice(&position_bytes(p));
+                record[24] = class_code(class);
+                record
+            })?;
+        } else {
+            write_records(out, &mesh.positions, position_bytes)?;
         }
     }
     // write_meshes checked that the total vertex count fits in u32.
     let mut offset: u32 = 0;
     for named in meshes {
         let mesh = &named.mesh;
-        for t in &mesh.triangles {
+        write_records(out, &mesh.triangles, |t| {
             let mut record = [0u8; 13];
             record[0] = 3;
-            for (bytes, &v) in record[1..].chunks_exact_mut(4).zip(t) {
-                bytes.copy_from_slice(&(offset + v).to_le_bytes());
-            }
-            out.write_all(&record)?;
-        }
+            record[1..].copy_from_slice(&u32x3_bytes(t.map(|v| offset + v)));
+            record
+        })?;
         offset = offset.wrapping_add(mesh.vertex_count() as u32);
     }
     Ok(())

@@ -4,15 +4,15 @@
 //! triangles go into one solid. Binary: an 80-byte header `strata-io: NAME, NAME, …` (cut at 80
 //! bytes, never starting with `solid`, which would make readers take it for ASCII), the `u32`
 //! triangle count, then per facet the unit normal, the three corners (`f32`, little-endian) and
-//! a zero attribute word. ASCII: one `solid NAMES … endsolid NAMES` block, numbers in Rust's
-//! shortest round-trip `f32` exponent form, so they parse back to the written `f32` exactly.
+//! a zero attribute word. ASCII: one `solid NAMES … endsolid NAMES` block, numbers in the
+//! shortest form that parses back to the written `f32` exactly (zmij).
 //! Normals are computed in `f64` from the corners (zero for a degenerate triangle).
 
 use std::io::{self, Write};
 
 use strata_core::{DVec3, NamedMesh};
 
-use super::{face_normal, line_safe_name};
+use super::{RECORD_CHUNK_BYTES, f32x3_bytes, face_normal, line_safe_name, write_records};
 
 const HEADER_BYTES: usize = 80;
 
@@ -29,18 +29,16 @@ pub(super) fn write_binary<W: Write>(out: &mut W, meshes: &[NamedMesh]) -> io::R
     out.write_all(&count.to_le_bytes())?;
     for named in meshes {
         let mesh = &named.mesh;
-        for t in 0..mesh.triangle_count() {
+        write_records(out, 0..mesh.triangle_count(), |t| {
             let corners = mesh.corners(t);
             let mut facet = [0u8; 50];
             let vectors = std::iter::once(face_normal(corners)).chain(corners);
             for (slot, v) in facet.chunks_exact_mut(12).zip(vectors) {
-                for (bytes, value) in slot.chunks_exact_mut(4).zip(v.as_vec3().to_array()) {
-                    bytes.copy_from_slice(&value.to_le_bytes());
-                }
+                slot.copy_from_slice(&f32x3_bytes(v.as_vec3().to_array()));
             }
             // The last two bytes are the attribute byte count, zero.
-            out.write_all(&facet)?;
-        }
+            facet
+        })?;
     }
     Ok(())
 }
@@ -48,29 +46,42 @@ pub(super) fn write_binary<W: Write>(out: &mut W, meshes: &[NamedMesh]) -> io::R
 pub(super) fn write_ascii<W: Write>(out: &mut W, meshes: &[NamedMesh]) -> io::Result<()> {
     let name = solid_name(meshes);
     writeln!(out, "solid {name}")?;
-    let mut text = Vec::with_capacity(512);
+    let mut text = Vec::with_capacity(RECORD_CHUNK_BYTES + 512);
+    let mut number = zmij::Buffer::new();
     for named in meshes {
         let mesh = &named.mesh;
         for t in 0..mesh.triangle_count() {
             let corners = mesh.corners(t);
-            text.clear();
-            // Writing into a Vec cannot fail.
-            let _ = write_vector(&mut text, "  facet normal", face_normal(corners));
+            write_vector(
+                &mut text,
+                "  facet normal",
+                face_normal(corners),
+                &mut number,
+            );
             text.extend_from_slice(b"    outer loop\n");
             for corner in corners {
-                let _ = write_vector(&mut text, "      vertex", corner);
+                write_vector(&mut text, "      vertex", corner, &mut number);
             }
             text.extend_from_slice(b"    endloop\n  endfacet\n");
-            out.write_all(&text)?;
+            if text.len() >= RECORD_CHUNK_BYTES {
+                out.write_all(&text)?;
+                text.clear();
+            }
         }
     }
+    out.write_all(&text)?;
     writeln!(out, "endsolid {name}")?;
     Ok(())
 }
 
-fn write_vector(text: &mut Vec<u8>, keyword: &str, v: DVec3) -> io::Result<()> {
-    let v = v.as_vec3();
-    writeln!(text, "{keyword} {:e} {:e} {:e}", v.x, v.y, v.z)
+fn write_vector(text: &mut Vec<u8>, keyword: &str, v: DVec3, number: &mut zmij::Buffer) {
+    text.extend_from_slice(keyword.as_bytes());
+    for value in v.as_vec3().to_array() {
+        text.push(b' ');
+        // write_meshes checked that every coordinate is finite as an f32.
+        text.extend_from_slice(number.format_finite(value).as_bytes());
+    }
+    text.push(b'\n');
 }
 
 /// The object names, comma-separated (STL has one solid and no object names of its own).
