@@ -49,10 +49,8 @@ impl Ring {
         Ring { points }
     }
 
-    /// Checks the ring's shape: at least three distinct points (`-0.0` and `0.0` are the same
-    /// point), not all on one line (decided exactly). Coordinates are checked separately
-    /// ([`ValidationLimits::check_coordinate`]).
-    pub fn check_shape(&self) -> Result<(), ContourProblem> {
+    /// Number of distinct points; `-0.0` and `+0.0` count as one coordinate.
+    pub fn distinct_point_count(&self) -> usize {
         let mut distinct: Vec<(u64, u64)> = self
             .points
             .iter()
@@ -61,12 +59,24 @@ impl Ring {
             .collect();
         distinct.sort_unstable();
         distinct.dedup();
-        if distinct.len() < 3 {
-            return Err(ContourProblem::TooFewPoints {
-                distinct: distinct.len(),
-            });
+        distinct.len()
+    }
+
+    /// True when every point lies on one straight line (decided exactly), so the ring encloses
+    /// no area.
+    pub fn is_collinear(&self) -> bool {
+        ring_is_collinear(&self.points)
+    }
+
+    /// Checks the ring's shape: at least three distinct points (`-0.0` and `0.0` are the same
+    /// point), not all on one line (decided exactly). Coordinates are checked separately
+    /// ([`ValidationLimits::check_coordinate`]).
+    pub fn check_shape(&self) -> Result<(), ContourProblem> {
+        let distinct = self.distinct_point_count();
+        if distinct < 3 {
+            return Err(ContourProblem::TooFewPoints { distinct });
         }
-        if ring_is_collinear(&self.points) {
+        if self.is_collinear() {
             return Err(ContourProblem::Collinear);
         }
         Ok(())

@@ -16,3 +16,22 @@ pub use json::{
     ContoursRead, ReadError, ReadErrorKind, ReaderRepair, ReaderRepairKind, contours_to_json,
     parse_contours_json, read_contours_json,
 };
+
+mod atomic;
+mod mesh;
+
+pub use atomic::{AtomicStep, AtomicWriteError, write_atomically};
+pub use mesh::{
+    MeshFormat, MeshProblem, UnknownMeshFormat, WriteError, WriteOptions, WriteSummary, class_code,
+    class_colour, class_from_code, class_word, write_meshes,
+};
+
+#[cfg(feature = "dicom")]
+mod dicom;
+mod sniff;
+
+#[cfg(feature = "dicom")]
+pub use dicom::{
+    DicomError, RoiSelection, RtstructRead, SkipReason, SkippedItem, parse_rtstruct, read_rtstruct,
+};
+pub use sniff::{ContourFormat, SNIFF_BYTES, sniff_contour_format};

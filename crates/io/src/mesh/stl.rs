@@ -1,0 +1,95 @@
+//! STL, binary and ASCII.
+//!
+//! STL is a triangle soup with `f32` coordinates and no object structure, so every object's
+//! triangles go into one solid. Binary: an 80-byte header `strata-io: NAME, NAME, …` (cut at 80
+//! bytes, never starting with `solid`, which would make readers take it for ASCII), the `u32`
+//! triangle count, then per facet the unit normal, the three corners (`f32`, little-endian) and
+//! a zero attribute word. ASCII: one `solid NAMES … endsolid NAMES` block, numbers in the
+//! shortest form that parses back to the written `f32` exactly (zmij).
+//! Normals are computed in `f64` from the corners (zero for a degenerate triangle).
+
+use std::io::{self, Write};
+
+use strata_core::{DVec3, NamedMesh};
+
+use super::{RECORD_CHUNK_BYTES, f32x3_bytes, face_normal, line_safe_name, write_records};
+
+const HEADER_BYTES: usize = 80;
+
+pub(super) fn write_binary<W: Write>(out: &mut W, meshes: &[NamedMesh]) -> io::Result<()> {
+    let mut header = [0u8; HEADER_BYTES];
+    let text = format!("strata-io: {}", solid_name(meshes));
+    let text = text.as_bytes();
+    let kept = text.len().min(HEADER_BYTES);
+    header[..kept].copy_from_slice(&text[..kept]);
+    out.write_all(&header)?;
+    let triangles: usize = meshes.iter().map(|m| m.mesh.triangle_count()).sum();
+    // write_meshes checked that the count fits in u32.
+    let count = u32::try_from(triangles).unwrap_or(u32::MAX);
+    out.write_all(&count.to_le_bytes())?;
+    for named in meshes {
+        let mesh = &named.mesh;
+        write_records(out, 0..mesh.triangle_count(), |t| {
+            let corners = mesh.corners(t);
+            let mut facet = [0u8; 50];
+            let vectors = std::iter::once(face_normal(corners)).chain(corners);
+            for (slot, v) in facet.chunks_exact_mut(12).zip(vectors) {
+                slot.copy_from_slice(&f32x3_bytes(v.as_vec3().to_array()));
+            }
+            // The last two bytes are the attribute byte count, zero.
+            facet
+        })?;
+    }
+    Ok(())
+}
+
+pub(super) fn write_ascii<W: Write>(out: &mut W, meshes: &[NamedMesh]) -> io::Result<()> {
+    let name = solid_name(meshes);
+    writeln!(out, "solid {name}")?;
+    let mut text = Vec::with_capacity(RECORD_CHUNK_BYTES + 512);
+    let mut number = zmij::Buffer::new();
+    for named in meshes {
+        let mesh = &named.mesh;
+        for t in 0..mesh.triangle_count() {
+            let corners = mesh.corners(t);
+            write_vector(
+                &mut text,
+                "  facet normal",
+                face_normal(corners),
+                &mut number,
+            );
+            text.extend_from_slice(b"    outer loop\n");
+            for corner in corners {
+                write_vector(&mut text, "      vertex", corner, &mut number);
+            }
+            text.extend_from_slice(b"    endloop\n  endfacet\n");
+            if text.len() >= RECORD_CHUNK_BYTES {
+                out.write_all(&text)?;
+                text.clear();
+            }
+        }
+    }
+    out.write_all(&text)?;
+    writeln!(out, "endsolid {name}")?;
+    Ok(())
+}
+
+fn write_vector(text: &mut Vec<u8>, keyword: &str, v: DVec3, number: &mut zmij::Buffer) {
+    text.extend_from_slice(keyword.as_bytes());
+    for value in v.as_vec3().to_array() {
+        text.push(b' ');
+        // write_meshes checked that every coordinate is finite as an f32.
+        text.extend_from_slice(number.format_finite(value).as_bytes());
+    }
+    text.push(b'\n');
+}
+
+/// The object names, comma-separated (STL has one solid and no object names of its own).
+fn solid_name(meshes: &[NamedMesh]) -> String {
+    let names: Vec<_> = meshes
+        .iter()
+        .enumerate()
+        .map(|(i, m)| line_safe_name(i, &m.name))
+        .collect();
+    names.join(", ")
+}
