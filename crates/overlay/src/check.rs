@@ -293,6 +293,90 @@ fn chains(
     Ok(SliceChains { places, cuts })
 }
 
+/// The pieces of both contours a layer's regions and walls account for, in the contour's
+/// direction: `[lower, upper]`.
+fn contour_pieces(
+    overlay: &LayerOverlay,
+) -> Result<[Vec<(SegmentRef, DVec2, DVec2, PieceKind)>; 2], String> {
+    let mut pieces: [Vec<(SegmentRef, DVec2, DVec2, PieceKind)>; 2] = [Vec::new(), Vec::new()];
+    for (set, polygons) in [(0usize, &overlay.falling), (1, &overlay.rising)] {
+        for polygon in polygons {
+            for ring in polygon.rings() {
+                let n = ring.vertices.len();
+                for (i, e) in ring.edges.iter().enumerate() {
+                    let (a, b) = (ring.vertices[i].position, ring.vertices[(i + 1) % n].position);
+                    let slot = e.colour.side() as usize;
+                    // Along the contour exactly when the region lies inside that slice.
+                    let along = (slot == 0) == (set == 0);
+                    let (from, to) = if along { (a, b) } else { (b, a) };
+                    pieces[slot].push((e.segment, from, to, PieceKind::Region));
+                }
+            }
+        }
+    }
+    for wall in &overlay.walls {
+        let (a, b) = (wall.start.position, wall.end.position);
+        pieces[0].push((wall.lower, a, b, PieceKind::Wall));
+        pieces[1].push((wall.upper, a, b, PieceKind::Wall));
+        for end in [&wall.start, &wall.end] {
+            if end.lower.is_none() || end.upper.is_none() {
+                return Err(format!("wall end {} lacks a place on one contour", end.position));
+            }
+        }
+    }
+    Ok(pieces)
+}
+
+/// Both contours' chains, checked to account for every segment exactly once.
+fn contour_chains(
+    lower: &NormalisedSlice,
+    upper: &NormalisedSlice,
+    overlay: &LayerOverlay,
+) -> Result<[SliceChains; 2], String> {
+    let [lower_pieces, upper_pieces] = contour_pieces(overlay)?;
+    Ok([
+        chains("lower", lower, lower_pieces)?,
+        chains("upper", upper, upper_pieces)?,
+    ])
+}
+
+/// The rings of both slices exactly as a layer cut them: every normalised vertex and, in order
+/// along each segment, every point where a region edge or a wall piece of the layer ends on it —
+/// the split points and the wall ends that are refined points of the other slice only (which
+/// snapping may have pulled up to about a grid step off the segment). These are the contours the
+/// layer's regions and walls really follow; e.g. `area(lower) − area(upper)` of them equals
+/// `area(falling) − area(rising)` up to rounding. Fails like [`check_layer_overlay`] when the
+/// pieces do not account for every segment.
+pub fn cut_contours(
+    lower: &NormalisedSlice,
+    upper: &NormalisedSlice,
+    overlay: &LayerOverlay,
+) -> Result<[Vec<Vec<DVec2>>; 2], String> {
+    let found = contour_chains(lower, upper, overlay)?;
+    let cut = |slice: &NormalisedSlice, chains: &SliceChains| {
+        slice
+            .rings
+            .iter()
+            .enumerate()
+            .map(|(r, ring)| {
+                let mut points = Vec::with_capacity(ring.len());
+                for (v, p) in ring.iter().enumerate() {
+                    points.push(*p);
+                    let segment = SegmentRef {
+                        ring: r as u32,
+                        segment: v as u32,
+                    };
+                    if let Some(cuts) = chains.cuts.get(&segment) {
+                        points.extend(cuts.iter().map(|(q, _)| *q));
+                    }
+                }
+                points
+            })
+            .collect()
+    };
+    Ok([cut(lower, &found[0]), cut(upper, &found[1])])
+}
+
 /// Checks a layer overlay against its two normalised slices: the whole contract of
 /// [`overlay_layer`](crate::overlay_layer) that can be decided from its output.
 ///
@@ -320,39 +404,7 @@ pub fn check_layer_overlay(
     overlay: &LayerOverlay,
 ) -> Result<(), String> {
     check_regions(overlay)?;
-
-    // The pieces of each contour.
-    let mut pieces: [Vec<(SegmentRef, DVec2, DVec2, PieceKind)>; 2] = [Vec::new(), Vec::new()];
-    for (set, polygons) in [(0usize, &overlay.falling), (1, &overlay.rising)] {
-        for polygon in polygons {
-            for ring in polygon.rings() {
-                let n = ring.vertices.len();
-                for (i, e) in ring.edges.iter().enumerate() {
-                    let (a, b) = (ring.vertices[i].position, ring.vertices[(i + 1) % n].position);
-                    let slot = e.colour.side() as usize;
-                    // Along the contour exactly when the region lies inside that slice.
-                    let along = (slot == 0) == (set == 0);
-                    let (from, to) = if along { (a, b) } else { (b, a) };
-                    pieces[slot].push((e.segment, from, to, PieceKind::Region));
-                }
-            }
-        }
-    }
-    for wall in &overlay.walls {
-        let (a, b) = (wall.start.position, wall.end.position);
-        pieces[0].push((wall.lower, a, b, PieceKind::Wall));
-        pieces[1].push((wall.upper, a, b, PieceKind::Wall));
-        for end in [&wall.start, &wall.end] {
-            if end.lower.is_none() || end.upper.is_none() {
-                return Err(format!("wall end {} lacks a place on one contour", end.position));
-            }
-        }
-    }
-    let [lower_pieces, upper_pieces] = pieces;
-    let found = [
-        chains("lower", lower, lower_pieces)?,
-        chains("upper", upper, upper_pieces)?,
-    ];
+    let found = contour_chains(lower, upper, overlay)?;
     let names = ["lower", "upper"];
 
     // Split lists against the cuts.

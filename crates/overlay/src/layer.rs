@@ -37,11 +37,112 @@ pub fn overlay_layer(
 ) -> Result<LayerOverlay, OverlayError> {
     options.validate()?;
     let map = GridMap::new(grid)?;
-    let sides = [
-        Prepared::new(Side::Lower, lower, lower_extra_splits, &map)?,
-        Prepared::new(Side::Upper, upper, upper_extra_splits, &map)?,
-    ];
+    let mut extras = [lower_extra_splits.to_vec(), upper_extra_splits.to_vec()];
+    let mut attempts = 0;
+    loop {
+        let sides = [
+            Prepared::new(Side::Lower, lower, &extras[LOWER], &map)?,
+            Prepared::new(Side::Upper, upper, &extras[UPPER], &map)?,
+        ];
+        let (slot, positions) = match attempt(&sides, &map) {
+            Ok(overlay) => return Ok(overlay),
+            Err(Failure::Error(e)) => return Err(e),
+            Err(Failure::Conflict { slot, positions }) => (slot, positions),
+        };
+        // Each retry reaches twice as far: i_overlay's snap radius grows with its iterations.
+        let added = route_through_vertices(&sides, &positions, 1 << attempts, &map);
+        if std::env::var("DBG").is_ok() {
+            eprintln!("conflict slot {slot} at {positions:?}; adding {added:?}");
+        }
+        attempts += 1;
+        if added.is_empty() || attempts > MAX_REROUTES {
+            return Err(OverlayError::SnapConflict {
+                side: SIDES[slot],
+                position: map.position(positions[0]),
+            });
+        }
+        for (slot, split) in added {
+            extras[slot].push(split);
+        }
+    }
+}
 
+/// How many times a layer is re-run after routing segments through nearby vertices.
+const MAX_REROUTES: u32 = 4;
+
+/// Why an attempt failed.
+enum Failure {
+    Error(OverlayError),
+    /// Snapping made the contour of `slot` touch itself near `positions` (never empty).
+    Conflict { slot: usize, positions: Vec<IPoint> },
+}
+
+impl From<OverlayError> for Failure {
+    fn from(e: OverlayError) -> Self {
+        Failure::Error(e)
+    }
+}
+
+/// Distance (in grid steps, at the first retry) within which a vertex near a snapping conflict
+/// pulls the other slice's segments through itself.
+const REROUTE_REACH: i128 = 2;
+/// Distance (in grid steps, at the first retry) from a conflict within which vertices count.
+const CONFLICT_REACH: i128 = 8;
+
+/// The repair of a snapping conflict. When a segment of one slice passes within a grid step or
+/// two of a vertex of the other (typically the rounded crossing of two segments, and a segment of
+/// the other slice through the exact crossing), rounding its crossings can pull two pieces of the
+/// vertex's own contour onto one grid point. Routing the passing segment exactly through the
+/// vertex (an extra split, reported like any other) makes those crossings exact. Returns the new
+/// extra splits for vertices near `positions`, each as (slot, split).
+fn route_through_vertices(
+    sides: &[Prepared; 2],
+    positions: &[IPoint],
+    scale: i128,
+    map: &GridMap,
+) -> Vec<(usize, SplitPoint)> {
+    let (conflict_reach, reroute_reach) = (CONFLICT_REACH * scale, REROUTE_REACH * scale);
+    let near = |p: IPoint, q: IPoint, reach: i128| {
+        let (dx, dy) = (i128::from(p.x - q.x), i128::from(p.y - q.y));
+        dx * dx + dy * dy <= reach * reach
+    };
+    let mut added = Vec::new();
+    for (slot, side) in sides.iter().enumerate() {
+        let vertices = side
+            .points
+            .iter()
+            .chain(side.extras.iter().map(|(_, p)| p))
+            .filter(|v| positions.iter().any(|c| near(**v, *c, conflict_reach)));
+        let other = &sides[1 - slot];
+        for &v in vertices {
+            for e in &other.subedges {
+                let (d, w) = (
+                    (i128::from(e.b.x - e.a.x), i128::from(e.b.y - e.a.y)),
+                    (i128::from(v.x - e.a.x), i128::from(v.y - e.a.y)),
+                );
+                let (len2, along, off) = (d.0 * d.0 + d.1 * d.1, d.0 * w.0 + d.1 * w.1, d.0 * w.1 - d.1 * w.0);
+                if along > 0 && along < len2 && off != 0 && off * off <= reroute_reach * reroute_reach * len2 {
+                    let split = SplitPoint {
+                        segment: other.segment_ref(e.segment),
+                        position: map.position(v),
+                    };
+                    let known = other
+                        .extras
+                        .iter()
+                        .any(|&(s, p)| s == e.segment && p == v);
+                    if !known && !added.contains(&(1 - slot, split)) {
+                        added.push((1 - slot, split));
+                    }
+                }
+            }
+        }
+    }
+    added
+}
+
+/// One run of the layer overlay on prepared slices.
+fn attempt(sides: &[Prepared; 2], map: &GridMap) -> Result<LayerOverlay, Failure> {
+    let map = *map;
     // The full overlay: cuts every segment, extracts the falling regions.
     let total = sides[LOWER].subedges.len() + sides[UPPER].subedges.len();
     let mut overlay = EdgeOverlay::<i32, Prov>::new(total);
@@ -65,11 +166,12 @@ pub fn overlay_layer(
     };
     let records = overlay.into_data_store();
     for (a, b) in &records.merges {
-        for (slot, side) in sides.iter().enumerate() {
-            if let (Some((t, _)), Some(_)) = (a.tag(slot), b.tag(slot)) {
-                return Err(OverlayError::SnapConflict {
-                    side: side.side,
-                    position: map.position(side.subedges[t as usize].a),
+        for slot in [LOWER, UPPER] {
+            if let (Some((t1, _)), Some((t2, _))) = (a.tag(slot), b.tag(slot)) {
+                // Two pieces of one contour coincide: somewhere on both subedges.
+                return Err(Failure::Conflict {
+                    slot,
+                    positions: common_points(&sides[slot], &records, slot, t1, t2),
                 });
             }
         }
@@ -79,14 +181,14 @@ pub fn overlay_layer(
         Chains::build(&sides[LOWER], LOWER, &records)?,
         Chains::build(&sides[UPPER], UPPER, &records)?,
     ];
-    let table = Table::build(&sides, &records, &map)?;
+    let table = Table::build(sides, &records)?;
     let may_repeat = |k: u64| {
         table.index.contains_key(&k)
             || sides[LOWER].pinches.contains_key(&k)
             || sides[UPPER].pinches.contains_key(&k)
     };
     let mut builder = Builder {
-        sides: &sides,
+        sides,
         chains: &chains,
         table: &table,
         map: &map,
@@ -97,6 +199,21 @@ pub fn overlay_layer(
         shared_opposite: Vec::new(),
         split_keys: [KeyMap::default(), KeyMap::default()],
     };
+
+    // A cut inside a segment of both slices that is an extra of neither is a crossing (even if
+    // the pieces on either side then coincide and become walls): it splits both.
+    for entry in &table.entries {
+        if entry.extra == [false, false]
+            && entry
+                .places
+                .iter()
+                .all(|p| matches!(p, Some(ContourPoint::OnSegment(_))))
+        {
+            for keys in &mut builder.split_keys {
+                keys.insert(key(entry.point), ());
+            }
+        }
+    }
 
     let falling_raw = simple_polygons(falling_shapes, &may_repeat)?;
     for polygon in &falling_raw {
@@ -126,6 +243,24 @@ pub fn overlay_layer(
         lower_splits,
         upper_splits,
     })
+}
+
+/// Where two subedges of one slice may coincide: the points at which either was cut, and the
+/// endpoints they share.
+fn common_points(side: &Prepared, records: &Records, slot: usize, t1: u32, t2: u32) -> Vec<IPoint> {
+    let (e1, e2) = (side.subedges[t1 as usize], side.subedges[t2 as usize]);
+    let mut points: Vec<IPoint> = [e1.a, e1.b]
+        .into_iter()
+        .filter(|p| *p == e2.a || *p == e2.b)
+        .collect();
+    points.extend(records.splits.iter().filter_map(|r| {
+        let (t, _) = r.prov.tag(slot)?;
+        (t == t1 || t == t2).then_some(r.p)
+    }));
+    if points.is_empty() {
+        points.push(e1.a);
+    }
+    points
 }
 
 /// Links the rising pieces (already cut, so nothing is split again) into rings.
@@ -522,6 +657,8 @@ fn replay<'r>(
 struct TableEntry {
     point: IPoint,
     places: [Option<ContourPoint>; 2],
+    /// Whether the point is an extra split of each slice.
+    extra: [bool; 2],
 }
 
 /// Every point where the two contours meet, and every extra split: the only boundary points
@@ -533,12 +670,9 @@ struct Table {
 }
 
 impl Table {
-    fn build(
-        sides: &[Prepared; 2],
-        records: &Records,
-        map: &GridMap,
-    ) -> Result<Self, OverlayError> {
+    fn build(sides: &[Prepared; 2], records: &Records) -> Result<Self, Failure> {
         const COINCIDENT: u32 = u32::MAX;
+        const EXTRA: u8 = 4;
         // (key, slot, segment) claims: "this point is inside that segment of that slot".
         let mut claims: Vec<(u64, u8, u32)> = Vec::new();
         for r in &records.splits {
@@ -548,8 +682,13 @@ impl Table {
                 }
             }
         }
+        // Extras claim their segment too, marked by the high slot bit.
         for (slot, side) in sides.iter().enumerate() {
-            claims.extend(side.extras.iter().map(|&(s, p)| (key(p), slot as u8, s)));
+            claims.extend(
+                side.extras
+                    .iter()
+                    .map(|&(s, p)| (key(p), slot as u8 | EXTRA, s)),
+            );
         }
         // Vertices of both slices at the same point.
         let (mut i, mut j) = (0, 0);
@@ -574,14 +713,20 @@ impl Table {
             let k = group[0].0;
             let point = point_of_key(k);
             let mut places = [None, None];
+            let mut extra = [false, false];
             for (slot, side) in sides.iter().enumerate() {
-                let mut inside = group
+                extra[slot] = group.iter().any(|c| c.1 == slot as u8 | EXTRA);
+                let mut segments: Vec<u32> = group
                     .iter()
-                    .filter(|c| c.1 as usize == slot)
-                    .map(|c| c.2);
-                let conflict = || OverlayError::SnapConflict {
-                    side: side.side,
-                    position: map.position(point),
+                    .filter(|c| c.1 & !EXTRA == slot as u8)
+                    .map(|c| c.2)
+                    .collect();
+                segments.sort_unstable();
+                segments.dedup();
+                let mut inside = segments.into_iter();
+                let conflict = || Failure::Conflict {
+                    slot,
+                    positions: vec![point],
                 };
                 places[slot] = match (side.vertex_at(k), inside.next()) {
                     (Some(_), Some(_)) => return Err(conflict()),
@@ -596,7 +741,11 @@ impl Table {
                 };
             }
             index.insert(k, entries.len() as u32);
-            entries.push(TableEntry { point, places });
+            entries.push(TableEntry {
+                point,
+                places,
+                extra,
+            });
         }
         Ok(Table { entries, index })
     }

@@ -91,7 +91,7 @@ mod normalise;
 use strata_core::{DVec2, Side};
 use thiserror::Error;
 
-pub use check::{check_layer_overlay, check_normalised_slice};
+pub use check::{check_layer_overlay, check_normalised_slice, cut_contours};
 pub use grid::choose_grid;
 pub use layer::overlay_layer;
 pub use normalise::normalise_slice;

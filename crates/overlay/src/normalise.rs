@@ -20,8 +20,8 @@ use crate::{OverlayError, OverlayOptions};
 /// even-odd rule, which resolves self-intersections, overlapping and touching rings and nesting
 /// (a ring inside a hole is an island), whatever the orientation in the file. Crossing points
 /// become new vertices (snapped to the grid); every other surviving input vertex is kept, including
-/// collinear ones. Outer rings come out counter-clockwise and holes clockwise, each ring simple;
-/// rings may touch each other at vertices.
+/// collinear ones. Outer rings come out counter-clockwise and holes clockwise, each ring simple
+/// and starting at its smallest vertex (by x, then y); rings may touch each other at vertices.
 ///
 /// Every change is reported in [`NormalisedSlice::repairs`], sorted by input ring.
 pub fn normalise_slice(
@@ -108,7 +108,12 @@ pub fn normalise_slice(
     for polygon in &polygons {
         for ring in std::iter::once(&polygon.outer).chain(&polygon.holes) {
             surviving.extend(ring.iter().filter_map(|e| ring_of(e.prov)));
-            rings.push(ring.iter().map(|e| map.position(e.a)).collect());
+            // Start each ring at its smallest (x, y) vertex: a canonical form for snapshots.
+            let start = (0..ring.len())
+                .min_by_key(|&i| key(ring[i].a))
+                .unwrap_or(0);
+            let (tail, head) = ring.split_at(start);
+            rings.push(head.iter().chain(tail).map(|e| map.position(e.a)).collect());
         }
     }
     for (ring, _) in &kept {
