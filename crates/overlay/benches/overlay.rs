@@ -55,7 +55,9 @@ fn layer(c: &mut Criterion) {
     let mut group = c.benchmark_group("overlay_layer");
     for total in [1_000, 10_000, 100_000, 1_000_000] {
         let (grid, l, u) = normalised(total);
-        group.throughput(Throughput::Elements((l.vertex_count() + u.vertex_count()) as u64));
+        group.throughput(Throughput::Elements(
+            (l.vertex_count() + u.vertex_count()) as u64,
+        ));
         if total >= 100_000 {
             group.sample_size(10);
         }

@@ -14,6 +14,9 @@ use strata_core::{
 /// A position as a totally ordered key (positions are compared exactly).
 type Pos = (u64, u64);
 
+/// A piece of a contour: its segment, its ends in the contour's direction, and where it came from.
+type Piece = (SegmentRef, DVec2, DVec2, PieceKind);
+
 fn pos(p: DVec2) -> Pos {
     // Order-preserving map of f64 onto u64 (negative numbers reversed).
     let ordered = |x: f64| {
@@ -139,7 +142,9 @@ fn ring_is_simple(ring: &[DVec2]) -> Result<(), String> {
     let mut seen = BTreeSet::new();
     for (i, p) in ring.iter().enumerate() {
         if !seen.insert(pos(*p)) {
-            return Err(format!("vertex {i} at {p} repeats an earlier vertex of its ring"));
+            return Err(format!(
+                "vertex {i} at {p} repeats an earlier vertex of its ring"
+            ));
         }
     }
     Ok(())
@@ -179,7 +184,11 @@ pub fn check_normalised_slice(slice: &NormalisedSlice) -> Result<(), String> {
         if ccw != (depth % 2 == 0) {
             return Err(format!(
                 "ring {r} runs {} at nesting depth {depth}",
-                if ccw { "counter-clockwise" } else { "clockwise" }
+                if ccw {
+                    "counter-clockwise"
+                } else {
+                    "clockwise"
+                }
             ));
         }
     }
@@ -204,11 +213,7 @@ struct SliceChains {
 
 /// Builds the chains of one slice from its pieces and checks they account for every segment
 /// exactly once, in the contour's direction.
-fn chains(
-    name: &str,
-    slice: &NormalisedSlice,
-    pieces: Vec<(SegmentRef, DVec2, DVec2, PieceKind)>,
-) -> Result<SliceChains, String> {
+fn chains(name: &str, slice: &NormalisedSlice, pieces: Vec<Piece>) -> Result<SliceChains, String> {
     let mut first: BTreeMap<Pos, ContourPoint> = BTreeMap::new();
     for (r, ring) in slice.rings.iter().enumerate() {
         for (v, p) in ring.iter().enumerate() {
@@ -223,7 +228,9 @@ fn chains(
         if segment.ring as usize >= slice.rings.len()
             || segment.segment as usize >= slice.rings[segment.ring as usize].len()
         {
-            return Err(format!("{name}: a piece names segment {segment:?}, which does not exist"));
+            return Err(format!(
+                "{name}: a piece names segment {segment:?}, which does not exist"
+            ));
         }
         if by_segment
             .entry(segment)
@@ -288,23 +295,26 @@ fn chains(
         }
     }
     if let Some(segment) = by_segment.keys().next() {
-        return Err(format!("{name}: pieces name segment {segment:?} twice over"));
+        return Err(format!(
+            "{name}: pieces name segment {segment:?} twice over"
+        ));
     }
     Ok(SliceChains { places, cuts })
 }
 
 /// The pieces of both contours a layer's regions and walls account for, in the contour's
 /// direction: `[lower, upper]`.
-fn contour_pieces(
-    overlay: &LayerOverlay,
-) -> Result<[Vec<(SegmentRef, DVec2, DVec2, PieceKind)>; 2], String> {
-    let mut pieces: [Vec<(SegmentRef, DVec2, DVec2, PieceKind)>; 2] = [Vec::new(), Vec::new()];
+fn contour_pieces(overlay: &LayerOverlay) -> Result<[Vec<Piece>; 2], String> {
+    let mut pieces: [Vec<Piece>; 2] = [Vec::new(), Vec::new()];
     for (set, polygons) in [(0usize, &overlay.falling), (1, &overlay.rising)] {
         for polygon in polygons {
             for ring in polygon.rings() {
                 let n = ring.vertices.len();
                 for (i, e) in ring.edges.iter().enumerate() {
-                    let (a, b) = (ring.vertices[i].position, ring.vertices[(i + 1) % n].position);
+                    let (a, b) = (
+                        ring.vertices[i].position,
+                        ring.vertices[(i + 1) % n].position,
+                    );
                     let slot = e.colour.side() as usize;
                     // Along the contour exactly when the region lies inside that slice.
                     let along = (slot == 0) == (set == 0);
@@ -320,7 +330,10 @@ fn contour_pieces(
         pieces[1].push((wall.upper, a, b, PieceKind::Wall));
         for end in [&wall.start, &wall.end] {
             if end.lower.is_none() || end.upper.is_none() {
-                return Err(format!("wall end {} lacks a place on one contour", end.position));
+                return Err(format!(
+                    "wall end {} lacks a place on one contour",
+                    end.position
+                ));
             }
         }
     }
@@ -429,8 +442,10 @@ pub fn check_layer_overlay(
                 }
             }
         }
-        let given: Vec<(SegmentRef, DVec2)> =
-            splits[slot].iter().map(|s| (s.segment, s.position)).collect();
+        let given: Vec<(SegmentRef, DVec2)> = splits[slot]
+            .iter()
+            .map(|s| (s.segment, s.position))
+            .collect();
         if given != expected {
             return Err(format!(
                 "{} splits are not exactly the refined cut points in order: given {given:?}, cuts {expected:?}",
@@ -552,7 +567,9 @@ fn check_regions(overlay: &LayerOverlay) -> Result<(), String> {
     }
     // A piece shared with the solid on opposite sides bounds a falling and a rising region,
     // from opposite sides.
-    check_planar(&segs, &|s, t| s.label.0 != t.label.0 && s.a == t.b && s.b == t.a)
+    check_planar(&segs, &|s, t| {
+        s.label.0 != t.label.0 && s.a == t.b && s.b == t.a
+    })
 }
 
 fn check_polygon(polygon: &ColouredPolygon) -> Result<(), String> {
@@ -572,7 +589,11 @@ fn check_polygon(polygon: &ColouredPolygon) -> Result<(), String> {
             return Err(format!(
                 "ring {r} has signed area {} ({})",
                 area / 2.0,
-                if r == 0 { "outer rings run counter-clockwise" } else { "holes run clockwise" }
+                if r == 0 {
+                    "outer rings run counter-clockwise"
+                } else {
+                    "holes run clockwise"
+                }
             ));
         }
         rings.push(positions);

@@ -3,13 +3,27 @@
 //! shapes into polygons with simple rings.
 
 use i_overlay::core::edge_data::{EdgeDataMerge, EdgeDataSplit, OverlayEdgeData};
+use i_overlay::core::edge_overlay::EdgeOverlay;
+use i_overlay::core::solver::{Precision, Solver, Strategy};
 use i_overlay::i_float::int::number::int::IntNumber;
 use i_overlay::i_float::int::point::IntPoint;
 use i_overlay::segm::boolean::ShapeCountBoolean;
-use i_overlay::vector::edge::{DataVectorEdge, DataVectorShape};
+use i_overlay::vector::edge::DataVectorShape;
 
 use crate::OverlayError;
 use crate::grid::{IPoint, KeyMap, key};
+
+/// An edge overlay on one thread (the facade parallelises over layers), i_overlay's default
+/// strategy and precision otherwise, keeping every output point.
+pub(crate) fn edge_overlay(capacity: usize) -> EdgeOverlay<i32, Prov> {
+    let mut overlay = EdgeOverlay::new(capacity);
+    overlay.solver = Solver {
+        strategy: Strategy::Auto,
+        precision: Precision::HIGH,
+        multithreading: None,
+    };
+    overlay
+}
 
 /// "No edge of this slice lies here."
 pub(crate) const NO_TAG: u32 = u32::MAX;
@@ -120,7 +134,12 @@ impl OverlayEdgeData for Prov {
 pub(crate) struct RingEdge {
     pub(crate) a: IPoint,
     pub(crate) prov: Prov,
+    /// The caller's label of `a` ([`ORDINARY`] for a point that cannot repeat in a ring).
+    pub(crate) special: u32,
 }
+
+/// The label of a vertex that occurs once in its ring (its node has one way in and one out).
+pub(crate) const ORDINARY: u32 = u32::MAX;
 
 /// A polygon from the engine: a counter-clockwise outer ring and clockwise holes, every ring
 /// simple (no vertex repeated within it).
@@ -147,68 +166,80 @@ pub(crate) fn area2(ring: &[RingEdge]) -> i128 {
 /// i_overlay returns a region whose hole touches its outer boundary as one outer ring that visits
 /// the touching vertex twice. Such a ring is cut at every repeated vertex into simple cycles
 /// (counter-clockwise ones are outer rings, clockwise ones holes); the cuts never cross because the
-/// walk does not. `may_repeat` says which vertices can be repeated at all (only they are tracked).
+/// walk does not. `special` labels each vertex; only vertices not labelled [`ORDINARY`] can repeat.
 pub(crate) fn simple_polygons(
     shapes: Vec<DataVectorShape<i32, Prov>>,
-    may_repeat: &dyn Fn(u64) -> bool,
+    special: &dyn Fn(IPoint) -> u32,
 ) -> Result<Vec<RawPolygon>, OverlayError> {
     let mut polygons = Vec::with_capacity(shapes.len());
     for shape in shapes {
-        let mut outers: Vec<(Vec<RingEdge>, i128)> = Vec::new();
-        let mut holes: Vec<Vec<RingEdge>> = Vec::new();
+        let mut cycles = Vec::new();
         for contour in shape {
-            for cycle in simple_cycles(&contour, may_repeat) {
-                let area = area2(&cycle);
-                match area.signum() {
-                    1 => outers.push((cycle, area)),
-                    -1 => holes.push(cycle),
-                    _ => {
-                        return Err(OverlayError::Internal(
-                            "the engine returned a ring of zero area".into(),
-                        ));
-                    }
-                }
-            }
+            let ring: Vec<RingEdge> = contour
+                .iter()
+                .map(|e| RingEdge {
+                    a: e.a,
+                    prov: e.data,
+                    special: special(e.a),
+                })
+                .collect();
+            cycles.extend(simple_cycles(ring));
         }
-        match outers.len() {
-            0 if holes.is_empty() => {}
-            0 => {
-                return Err(OverlayError::Internal(
-                    "the engine returned holes without an outer ring".into(),
-                ));
-            }
-            1 => {
-                let (outer, _) = outers.pop().unwrap_or_default();
-                polygons.push(RawPolygon { outer, holes });
-            }
-            _ => polygons.extend(assign_holes(outers, holes)?),
-        }
+        polygons.extend(assemble(cycles, usize::MAX)?.unwrap_or_default());
     }
     Ok(polygons)
 }
 
+/// Sorts simple cycles into outer rings (counter-clockwise) and holes (clockwise), each hole
+/// with the smallest outer ring containing it. `None` when that would take more than `budget`
+/// edge visits (many outer rings whose boxes overlap many holes).
+pub(crate) fn assemble(
+    cycles: Vec<Vec<RingEdge>>,
+    budget: usize,
+) -> Result<Option<Vec<RawPolygon>>, OverlayError> {
+    let mut outers: Vec<(Vec<RingEdge>, i128)> = Vec::new();
+    let mut holes: Vec<Vec<RingEdge>> = Vec::new();
+    for cycle in cycles {
+        let area = area2(&cycle);
+        match area.signum() {
+            1 => outers.push((cycle, area)),
+            -1 => holes.push(cycle),
+            _ => {
+                return Err(OverlayError::Internal(
+                    "the engine returned a ring of zero area".into(),
+                ));
+            }
+        }
+    }
+    if outers.is_empty() && !holes.is_empty() {
+        return Err(OverlayError::Internal(
+            "the engine returned holes without an outer ring".into(),
+        ));
+    }
+    if outers.len() == 1 {
+        let (outer, _) = outers.pop().unwrap_or_default();
+        return Ok(Some(vec![RawPolygon { outer, holes }]));
+    }
+    assign_holes(outers, holes, budget)
+}
+
 /// Cuts a closed walk into simple cycles at its repeated vertices.
-fn simple_cycles(
-    contour: &[DataVectorEdge<i32, Prov>],
-    may_repeat: &dyn Fn(u64) -> bool,
-) -> Vec<Vec<RingEdge>> {
-    let edges = contour.iter().map(|e| RingEdge {
-        a: e.a,
-        prov: e.data,
-    });
-    let mut stack: Vec<RingEdge> = Vec::with_capacity(contour.len());
+fn simple_cycles(ring: Vec<RingEdge>) -> Vec<Vec<RingEdge>> {
+    if ring.iter().all(|e| e.special == ORDINARY) {
+        return vec![ring];
+    }
+    let mut stack: Vec<RingEdge> = Vec::with_capacity(ring.len());
     // Repeatable vertices currently on the stack: key → stack index of the edge leaving it.
     let mut seen: KeyMap<u64, usize> = KeyMap::default();
     let mut cycles = Vec::new();
-    for edge in edges {
-        let k = key(edge.a);
-        if may_repeat(k) {
+    for edge in ring {
+        if edge.special != ORDINARY {
+            let k = key(edge.a);
             if let Some(&at) = seen.get(&k) {
                 let cycle = stack.split_off(at);
                 for e in &cycle[1..] {
-                    let ek = key(e.a);
-                    if may_repeat(ek) {
-                        seen.remove(&ek);
+                    if e.special != ORDINARY {
+                        seen.remove(&key(e.a));
                     }
                 }
                 cycles.push(cycle);
@@ -222,6 +253,96 @@ fn simple_cycles(
         cycles.push(stack);
     }
     cycles
+}
+
+/// Links directed boundary edges (the region on their left, every node with as many edges in as
+/// out) into simple closed rings. At a node with several ways out, a walk takes the first one
+/// clockwise from the way it came in (it follows the boundary of one face), and walks that visit
+/// a vertex twice are then cut there; `special` labels the vertices that may repeat.
+pub(crate) fn link_rings(
+    edges: &[(IPoint, IPoint, Prov)],
+    special: &dyn Fn(IPoint) -> u32,
+) -> Result<Vec<Vec<RingEdge>>, OverlayError> {
+    let broken = || OverlayError::Internal("the boundary edges do not close into rings".into());
+    const NONE: u32 = u32::MAX;
+    // Edges by start point: the last edge inserted per point, then a chain through the others.
+    let mut first: KeyMap<u64, u32> = KeyMap::default();
+    first.reserve(edges.len());
+    let mut same_start = vec![NONE; edges.len()];
+    for (i, e) in edges.iter().enumerate() {
+        if let Some(previous) = first.insert(key(e.0), i as u32) {
+            same_start[i] = previous;
+        }
+    }
+    let mut next = vec![NONE; edges.len()];
+    let mut taken = vec![false; edges.len()];
+    for (i, &(from, to, _)) in edges.iter().enumerate() {
+        let head = *first.get(&key(to)).ok_or_else(broken)?;
+        let chosen = if same_start[head as usize] == NONE {
+            head
+        } else {
+            let back = (i128::from(from.x - to.x), i128::from(from.y - to.y));
+            let direction = |j: u32| {
+                let b = edges[j as usize].1;
+                (i128::from(b.x - to.x), i128::from(b.y - to.y))
+            };
+            let mut best = head;
+            let mut j = same_start[head as usize];
+            while j != NONE {
+                if ccw_from(back, direction(j), direction(best)).is_gt() {
+                    best = j;
+                }
+                j = same_start[j as usize];
+            }
+            best
+        };
+        if std::mem::replace(&mut taken[chosen as usize], true) {
+            return Err(broken());
+        }
+        next[i] = chosen;
+    }
+    let mut visited = vec![false; edges.len()];
+    let mut rings = Vec::new();
+    for start in 0..edges.len() {
+        if visited[start] {
+            continue;
+        }
+        let mut ring = Vec::new();
+        let mut at = start;
+        while !visited[at] {
+            visited[at] = true;
+            let (a, _, prov) = edges[at];
+            ring.push(RingEdge {
+                a,
+                prov,
+                special: special(a),
+            });
+            at = next[at] as usize;
+        }
+        if at != start {
+            return Err(broken());
+        }
+        // Taking the tightest way out keeps two regions touching at a point apart, but walks a
+        // hole touching its outer ring together with it: cut such walks.
+        rings.extend(simple_cycles(ring));
+    }
+    Ok(rings)
+}
+
+/// Compares two directions by their counter-clockwise angle from `reference` (in `[0, 2π)`),
+/// exactly.
+fn ccw_from(reference: (i128, i128), d1: (i128, i128), d2: (i128, i128)) -> std::cmp::Ordering {
+    let cross = |u: (i128, i128), v: (i128, i128)| u.0 * v.1 - u.1 * v.0;
+    let dot = |u: (i128, i128), v: (i128, i128)| u.0 * v.0 + u.1 * v.1;
+    // 0: the reference direction itself, 1: angle in (0, π), 2: exactly π, 3: in (π, 2π).
+    let half = |d: (i128, i128)| match cross(reference, d).signum() {
+        1 => 1,
+        -1 => 3,
+        _ if dot(reference, d) < 0 => 2,
+        _ => 0,
+    };
+    let (h1, h2) = (half(d1), half(d2));
+    h1.cmp(&h2).then_with(|| 0.cmp(&cross(d1, d2).signum()))
 }
 
 /// Exact point-in-ring test for the point `2·q` against a ring scaled by 2 (so that edge
@@ -248,43 +369,70 @@ fn contains_doubled(ring: &[RingEdge], q: [i64; 2]) -> bool {
     inside
 }
 
-/// Assigns each hole to the smallest outer ring that contains it (the rare case of a shape that
-/// split into several outer rings). A hole's first edge midpoint lies strictly inside its region's
-/// closure and on no other ring, so the test is exact and unambiguous.
+/// Assigns each hole to the smallest outer ring that contains it (when a shape split into
+/// several outer rings, or for rings linked without i_overlay). A hole's first edge midpoint
+/// lies strictly inside its region's outer ring and on no other ring, so the test is exact and
+/// unambiguous; bounding boxes skip most outer rings. `None` past `budget` edge visits.
 fn assign_holes(
     outers: Vec<(Vec<RingEdge>, i128)>,
     holes: Vec<Vec<RingEdge>>,
-) -> Result<Vec<RawPolygon>, OverlayError> {
-    let mut polygons: Vec<RawPolygon> = outers
-        .iter()
-        .map(|(outer, _)| RawPolygon {
-            outer: outer.clone(),
-            holes: Vec::new(),
-        })
-        .collect();
-    for hole in holes {
+    budget: usize,
+) -> Result<Option<Vec<RawPolygon>>, OverlayError> {
+    let boxes: Vec<[i32; 4]> = outers.iter().map(|(o, _)| bounding_box(o)).collect();
+    let mut polygons: Vec<RawPolygon> = Vec::with_capacity(outers.len());
+    let mut spent = 0usize;
+    let mut owners = Vec::with_capacity(holes.len());
+    for hole in &holes {
         let (a, b) = (hole[0].a, hole[1 % hole.len()].a);
         let q = [
             i64::from(a.x) + i64::from(b.x),
             i64::from(a.y) + i64::from(b.y),
         ];
-        let owner = outers
-            .iter()
-            .enumerate()
-            .filter(|(_, (outer, _))| contains_doubled(outer, q))
-            .min_by_key(|(_, (_, area))| *area)
-            .map(|(i, _)| i)
-            .ok_or_else(|| {
-                OverlayError::Internal("a hole lies in none of its shape's outer rings".into())
-            })?;
+        let mut owner: Option<(usize, i128)> = None;
+        for (i, (outer, area)) in outers.iter().enumerate() {
+            let [x0, y0, x1, y1] = boxes[i];
+            let inside_box = 2 * i64::from(x0) < q[0]
+                && q[0] < 2 * i64::from(x1)
+                && 2 * i64::from(y0) < q[1]
+                && q[1] < 2 * i64::from(y1);
+            if !inside_box || owner.is_some_and(|(_, best)| best <= *area) {
+                continue;
+            }
+            spent += outer.len();
+            if spent > budget {
+                return Ok(None);
+            }
+            if contains_doubled(outer, q) {
+                owner = Some((i, *area));
+            }
+        }
+        owners.push(owner.map(|(i, _)| i).ok_or_else(|| {
+            OverlayError::Internal("a hole lies in none of the outer rings".into())
+        })?);
+    }
+    for (outer, _) in outers {
+        polygons.push(RawPolygon {
+            outer,
+            holes: Vec::new(),
+        });
+    }
+    for (hole, owner) in holes.into_iter().zip(owners) {
         polygons[owner].holes.push(hole);
     }
-    Ok(polygons)
+    Ok(Some(polygons))
+}
+
+fn bounding_box(ring: &[RingEdge]) -> [i32; 4] {
+    ring.iter().fold(
+        [i32::MAX, i32::MAX, i32::MIN, i32::MIN],
+        |[x0, y0, x1, y1], e| [x0.min(e.a.x), y0.min(e.a.y), x1.max(e.a.x), y1.max(e.a.y)],
+    )
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use i_overlay::vector::edge::DataVectorEdge;
 
     fn edges(points: &[[i32; 2]]) -> Vec<DataVectorEdge<i32, Prov>> {
         let n = points.len();
@@ -311,7 +459,7 @@ mod tests {
             [2, 3],
             [2, 1],
         ]);
-        let polygons = simple_polygons(vec![vec![walk]], &|_| true).unwrap();
+        let polygons = simple_polygons(vec![vec![walk]], &|_| 0).unwrap();
         assert_eq!(polygons.len(), 1);
         assert_eq!(polygons[0].outer.len(), 5);
         assert_eq!(polygons[0].holes.len(), 1);
@@ -327,12 +475,39 @@ mod tests {
             .map(|e| RingEdge {
                 a: e.a,
                 prov: e.data,
+                special: ORDINARY,
             })
             .collect();
         assert!(contains_doubled(&ring, [1, 1]));
         assert!(contains_doubled(&ring, [7, 7]));
         assert!(!contains_doubled(&ring, [9, 1]));
         assert!(!contains_doubled(&ring, [-1, 3]));
+    }
+
+    #[test]
+    fn linking_cuts_pinches_into_simple_rings() {
+        // Two squares touching at (2, 2), given as unordered directed edges.
+        let squares = [
+            [[0, 0], [2, 0], [2, 2], [0, 2]],
+            [[2, 2], [4, 2], [4, 4], [2, 4]],
+        ];
+        let mut directed = Vec::new();
+        for sq in squares {
+            for i in 0..4 {
+                let (a, b) = (sq[i], sq[(i + 1) % 4]);
+                directed.push((
+                    IPoint::new(a[0], a[1]),
+                    IPoint::new(b[0], b[1]),
+                    Prov::of(0, 0),
+                ));
+            }
+        }
+        directed.reverse();
+        let rings = link_rings(&directed, &|_| ORDINARY).unwrap();
+        assert_eq!(rings.len(), 2);
+        assert!(rings.iter().all(|r| r.len() == 4 && area2(r) == 8));
+        let polygons = assemble(rings, usize::MAX).unwrap().unwrap();
+        assert_eq!(polygons.len(), 2);
     }
 
     #[test]

@@ -76,7 +76,7 @@ impl GridMap {
             origin: grid.origin,
             step: grid.step,
         };
-        if !(grid.step.is_normal() && grid.step > 0.0) || !is_power_of_two(grid.step) {
+        if !(grid.step.is_normal() && grid.step > 0.0 && is_power_of_two(grid.step)) {
             return Err(invalid());
         }
         if !grid.origin.is_finite()

@@ -1,6 +1,6 @@
 //! Step 2: the overlay of one layer — falling and rising regions, walls, junctions and splits.
 
-use i_overlay::core::edge_overlay::{EdgeOverlay, InputEdge};
+use i_overlay::core::edge_overlay::InputEdge;
 use i_overlay::core::fill_rule::FillRule;
 use i_overlay::core::overlay::ShapeType;
 use i_overlay::core::overlay_rule::OverlayRule;
@@ -9,7 +9,10 @@ use strata_core::{
     LayerOverlay, NormalisedSlice, SegmentRef, Side, SplitPoint, WallPiece,
 };
 
-use crate::engine::{MAX_TAGGED_EDGES, Prov, RawPolygon, Records, RingEdge, simple_polygons};
+use crate::engine::{
+    MAX_TAGGED_EDGES, ORDINARY, Prov, RawPolygon, Records, RingEdge, assemble, edge_overlay,
+    link_rings, simple_polygons,
+};
 use crate::grid::{GridMap, IPoint, KeyMap, key, point_of_key};
 use crate::{OverlayError, OverlayOptions, SliceProblem, SplitProblem};
 
@@ -21,9 +24,10 @@ const UPPER: usize = 1;
 /// slice above (Red), both normalised on `grid`.
 ///
 /// `lower_extra_splits` and `upper_extra_splits` are points at which the neighbouring layers split
-/// this layer's contours; they are inserted as vertices into their segments (in order along the
-/// segment) before overlaying, and returned again in the splits. Extras equal to an endpoint of
-/// their segment, and repeated extras, are ignored.
+/// this layer's contours (grid points, possibly a grid step or so off their segment); they are
+/// inserted as vertices into their segments (in order of their exact projection onto the segment)
+/// before overlaying, and returned again in the splits. Extras equal to an endpoint of their
+/// segment, and repeated extras, are ignored.
 ///
 /// See the crate documentation for what each part of the result means and the invariants
 /// [`check_layer_overlay`](crate::check_layer_overlay) verifies.
@@ -51,9 +55,6 @@ pub fn overlay_layer(
         };
         // Each retry reaches twice as far: i_overlay's snap radius grows with its iterations.
         let added = route_through_vertices(&sides, &positions, 1 << attempts, &map);
-        if std::env::var("DBG").is_ok() {
-            eprintln!("conflict slot {slot} at {positions:?}; adding {added:?}");
-        }
         attempts += 1;
         if added.is_empty() || attempts > MAX_REROUTES {
             return Err(OverlayError::SnapConflict {
@@ -74,7 +75,10 @@ const MAX_REROUTES: u32 = 4;
 enum Failure {
     Error(OverlayError),
     /// Snapping made the contour of `slot` touch itself near `positions` (never empty).
-    Conflict { slot: usize, positions: Vec<IPoint> },
+    Conflict {
+        slot: usize,
+        positions: Vec<IPoint>,
+    },
 }
 
 impl From<OverlayError> for Failure {
@@ -120,16 +124,21 @@ fn route_through_vertices(
                     (i128::from(e.b.x - e.a.x), i128::from(e.b.y - e.a.y)),
                     (i128::from(v.x - e.a.x), i128::from(v.y - e.a.y)),
                 );
-                let (len2, along, off) = (d.0 * d.0 + d.1 * d.1, d.0 * w.0 + d.1 * w.1, d.0 * w.1 - d.1 * w.0);
-                if along > 0 && along < len2 && off != 0 && off * off <= reroute_reach * reroute_reach * len2 {
+                let (len2, along, off) = (
+                    d.0 * d.0 + d.1 * d.1,
+                    d.0 * w.0 + d.1 * w.1,
+                    d.0 * w.1 - d.1 * w.0,
+                );
+                if along > 0
+                    && along < len2
+                    && off != 0
+                    && off * off <= reroute_reach * reroute_reach * len2
+                {
                     let split = SplitPoint {
                         segment: other.segment_ref(e.segment),
                         position: map.position(v),
                     };
-                    let known = other
-                        .extras
-                        .iter()
-                        .any(|&(s, p)| s == e.segment && p == v);
+                    let known = other.extras.iter().any(|&(s, p)| s == e.segment && p == v);
                     if !known && !added.contains(&(1 - slot, split)) {
                         added.push((1 - slot, split));
                     }
@@ -145,7 +154,7 @@ fn attempt(sides: &[Prepared; 2], map: &GridMap) -> Result<LayerOverlay, Failure
     let map = *map;
     // The full overlay: cuts every segment, extracts the falling regions.
     let total = sides[LOWER].subedges.len() + sides[UPPER].subedges.len();
-    let mut overlay = EdgeOverlay::<i32, Prov>::new(total);
+    let mut overlay = edge_overlay(total);
     for (slot, side) in sides.iter().enumerate() {
         let shape_type = [ShapeType::Subject, ShapeType::Clip][slot];
         for (t, e) in side.subedges.iter().enumerate() {
@@ -182,10 +191,19 @@ fn attempt(sides: &[Prepared; 2], map: &GridMap) -> Result<LayerOverlay, Failure
         Chains::build(&sides[UPPER], UPPER, &records)?,
     ];
     let table = Table::build(sides, &records)?;
-    let may_repeat = |k: u64| {
-        table.index.contains_key(&k)
-            || sides[LOWER].pinches.contains_key(&k)
-            || sides[UPPER].pinches.contains_key(&k)
+    // Only points on both contours and pinches can repeat within a region's boundary walk; they
+    // are labelled by their table entry (or PINCH), everything else is ORDINARY.
+    let pinches = !sides[LOWER].pinches.is_empty() || !sides[UPPER].pinches.is_empty();
+    let special = |p: IPoint| {
+        if let Some(i) = table.position(p) {
+            return i;
+        }
+        let k = key(p);
+        if pinches && sides.iter().any(|s| s.pinches.contains_key(&k)) {
+            PINCH
+        } else {
+            ORDINARY
+        }
     };
     let mut builder = Builder {
         sides,
@@ -215,7 +233,7 @@ fn attempt(sides: &[Prepared; 2], map: &GridMap) -> Result<LayerOverlay, Failure
         }
     }
 
-    let falling_raw = simple_polygons(falling_shapes, &may_repeat)?;
+    let falling_raw = simple_polygons(falling_shapes, &special)?;
     for polygon in &falling_raw {
         for ring in std::iter::once(&polygon.outer).chain(&polygon.holes) {
             builder.mark_falling(ring)?;
@@ -224,7 +242,7 @@ fn attempt(sides: &[Prepared; 2], map: &GridMap) -> Result<LayerOverlay, Failure
     let falling = builder.colour_polygons(&falling_raw, LOWER)?;
 
     let (rising_edges, walls) = builder.classify_rest()?;
-    let rising_raw = rising_polygons(rising_edges, &may_repeat)?;
+    let rising_raw = rising_polygons(rising_edges, &special)?;
     let rising = builder.colour_polygons(&rising_raw, UPPER)?;
 
     let lower_splits = builder.splits(LOWER);
@@ -263,15 +281,30 @@ fn common_points(side: &Prepared, records: &Records, slot: usize, t1: u32, t2: u
     points
 }
 
-/// Links the rising pieces (already cut, so nothing is split again) into rings.
+/// Links the rising pieces (already cut) into rings and sorts them into polygons. When hole
+/// assignment by bounding boxes would be expensive (many outer rings overlapping many holes),
+/// i_overlay's own sweep does it instead (a second, small overlay that splits nothing).
 fn rising_polygons(
     edges: Vec<(IPoint, IPoint, Prov)>,
-    may_repeat: &dyn Fn(u64) -> bool,
+    special: &dyn Fn(IPoint) -> u32,
+) -> Result<Vec<RawPolygon>, OverlayError> {
+    let budget = HOLE_BUDGET_PER_EDGE * edges.len() + 1024;
+    rising_polygons_within(edges, special, budget)
+}
+
+fn rising_polygons_within(
+    edges: Vec<(IPoint, IPoint, Prov)>,
+    special: &dyn Fn(IPoint) -> u32,
+    budget: usize,
 ) -> Result<Vec<RawPolygon>, OverlayError> {
     if edges.is_empty() {
         return Ok(Vec::new());
     }
-    let mut overlay = EdgeOverlay::<i32, Prov>::new(edges.len());
+    let rings = link_rings(&edges, special)?;
+    if let Some(polygons) = assemble(rings, budget)? {
+        return Ok(polygons);
+    }
+    let mut overlay = edge_overlay(edges.len());
     for (a, b, data) in edges {
         overlay.add_edge(InputEdge { a, b, data }, ShapeType::Subject);
     }
@@ -282,8 +315,15 @@ fn rising_polygons(
             "the rising pieces were cut or merged again".into(),
         ));
     }
-    simple_polygons(shapes, may_repeat)
+    simple_polygons(shapes, special)
 }
+
+/// Edge visits per rising edge that hole assignment by bounding boxes may spend before the
+/// sweep takes over.
+const HOLE_BUDGET_PER_EDGE: usize = 8;
+
+/// Label of a pinch vertex that is not in the junction table.
+const PINCH: u32 = u32::MAX - 1;
 
 /// One input edge of the overlay: a piece of a normalised segment between two consecutive
 /// points of (vertices ∪ extra splits), in the contour's direction.
@@ -303,8 +343,8 @@ struct Prepared<'a> {
     points: Vec<IPoint>,
     /// Flat index of each ring's first vertex, and the total at the end.
     ring_start: Vec<u32>,
-    /// `(key, flat index)` of every vertex, sorted: the first of equal keys is the first occurrence.
-    sorted: Vec<(u64, u32)>,
+    /// Every vertex position → the flat index of its first occurrence.
+    first: KeyMap<u64, u32>,
     /// Positions that occur more than once (pinches) → first occurrence.
     pinches: KeyMap<u64, u32>,
     subedges: Vec<Subedge>,
@@ -356,16 +396,15 @@ impl<'a> Prepared<'a> {
         }
         ring_start.push(points.len() as u32);
 
-        let mut sorted: Vec<(u64, u32)> = points
-            .iter()
-            .enumerate()
-            .map(|(i, p)| (key(*p), i as u32))
-            .collect();
-        sorted.sort_unstable();
+        let mut first: KeyMap<u64, u32> = KeyMap::default();
+        first.reserve(points.len());
         let mut pinches = KeyMap::default();
-        for group in sorted.chunk_by(|a, b| a.0 == b.0) {
-            if group.len() > 1 {
-                pinches.insert(group[0].0, group[0].1);
+        for (i, p) in points.iter().enumerate() {
+            let k = key(*p);
+            if let Some(&earlier) = first.get(&k) {
+                pinches.entry(k).or_insert(earlier);
+            } else {
+                first.insert(k, i as u32);
             }
         }
 
@@ -374,7 +413,7 @@ impl<'a> Prepared<'a> {
             slice,
             points,
             ring_start,
-            sorted,
+            first,
             pinches,
             subedges: Vec::new(),
             segment_subedges: Vec::new(),
@@ -394,11 +433,7 @@ impl<'a> Prepared<'a> {
                 problem,
             };
             let SegmentRef { ring, segment } = split.segment;
-            let ring_len = self
-                .slice
-                .rings
-                .get(ring as usize)
-                .map_or(0, Vec::len);
+            let ring_len = self.slice.rings.get(ring as usize).map_or(0, Vec::len);
             if segment as usize >= ring_len {
                 return Err(invalid(SplitProblem::UnknownSegment));
             }
@@ -431,7 +466,11 @@ impl<'a> Prepared<'a> {
             self.segment_subedges.push(self.subedges.len() as u32);
             let mut a = self.points[s as usize];
             while let Some(&(_, p)) = extra.next_if(|(es, _)| *es == s) {
-                self.subedges.push(Subedge { a, b: p, segment: s });
+                self.subedges.push(Subedge {
+                    a,
+                    b: p,
+                    segment: s,
+                });
                 a = p;
             }
             let b = self.points[self.next(s) as usize];
@@ -470,9 +509,9 @@ impl<'a> Prepared<'a> {
     }
 
     /// The vertex (first occurrence) at key `k`, if any.
+    #[inline]
     fn vertex_at(&self, k: u64) -> Option<u32> {
-        let i = self.sorted.partition_point(|&(sk, _)| sk < k);
-        self.sorted.get(i).filter(|(sk, _)| *sk == k).map(|&(_, f)| f)
+        self.first.get(&k).copied()
     }
 
     fn vertex_point(&self, flat: u32) -> ContourPoint {
@@ -615,35 +654,83 @@ impl Chains {
 fn replay<'r>(
     start: IPoint,
     end: IPoint,
+    records: impl ExactSizeIterator<Item = &'r crate::engine::SplitRecord>,
+    out: &mut Vec<IPoint>,
+) -> Result<(), OverlayError> {
+    if records.len() <= SMALL_CHAIN {
+        replay_with(start, end, records, out, &mut SmallAdjacency(Vec::new()))
+    } else {
+        replay_with(start, end, records, out, &mut KeyMap::default())
+    }
+}
+
+/// Most segments are cut once or twice: a linear list beats a hash map there.
+const SMALL_CHAIN: usize = 16;
+
+/// Neighbours of each point of a chain (`NONE` for an end's missing one).
+trait Adjacency {
+    fn put(&mut self, k: u64, neighbours: [u64; 2]) -> bool;
+    fn neighbours_mut(&mut self, k: u64) -> Option<&mut [u64; 2]>;
+}
+
+struct SmallAdjacency(Vec<(u64, [u64; 2])>);
+
+impl Adjacency for SmallAdjacency {
+    fn put(&mut self, k: u64, neighbours: [u64; 2]) -> bool {
+        if self.0.iter().any(|(x, _)| *x == k) {
+            return false;
+        }
+        self.0.push((k, neighbours));
+        true
+    }
+
+    fn neighbours_mut(&mut self, k: u64) -> Option<&mut [u64; 2]> {
+        self.0.iter_mut().find(|(x, _)| *x == k).map(|(_, n)| n)
+    }
+}
+
+impl Adjacency for KeyMap<u64, [u64; 2]> {
+    fn put(&mut self, k: u64, neighbours: [u64; 2]) -> bool {
+        self.insert(k, neighbours).is_none()
+    }
+
+    fn neighbours_mut(&mut self, k: u64) -> Option<&mut [u64; 2]> {
+        self.get_mut(&k)
+    }
+}
+
+fn replay_with<'r>(
+    start: IPoint,
+    end: IPoint,
     records: impl Iterator<Item = &'r crate::engine::SplitRecord>,
     out: &mut Vec<IPoint>,
+    neighbours: &mut impl Adjacency,
 ) -> Result<(), OverlayError> {
     const NONE: u64 = u64::MAX;
     let broken = || OverlayError::Internal("the split records do not chain".into());
-    let mut neighbours: KeyMap<u64, [u64; 2]> = KeyMap::default();
     let (ks, ke) = (key(start), key(end));
-    neighbours.insert(ks, [ke, NONE]);
-    neighbours.insert(ke, [ks, NONE]);
+    neighbours.put(ks, [ke, NONE]);
+    neighbours.put(ke, [ks, NONE]);
     let mut count = 0usize;
     for r in records {
         let (ka, kp, kb) = (key(r.a), key(r.p), key(r.b));
         for (from, to) in [(ka, kb), (kb, ka)] {
-            let slots = neighbours.get_mut(&from).ok_or_else(broken)?;
+            let slots = neighbours.neighbours_mut(from).ok_or_else(broken)?;
             let slot = slots.iter_mut().find(|n| **n == to).ok_or_else(broken)?;
             *slot = kp;
         }
-        if neighbours.insert(kp, [ka, kb]).is_some() {
+        if !neighbours.put(kp, [ka, kb]) {
             return Err(broken());
         }
         count += 1;
     }
-    let (mut previous, mut current) = (ks, neighbours.get(&ks).ok_or_else(broken)?[0]);
+    let (mut previous, mut current) = (ks, neighbours.neighbours_mut(ks).ok_or_else(broken)?[0]);
     for _ in 0..count {
         if current == ke {
             break;
         }
         out.push(point_of_key(current));
-        let [n0, n1] = *neighbours.get(&current).ok_or_else(broken)?;
+        let [n0, n1] = *neighbours.neighbours_mut(current).ok_or_else(broken)?;
         let next = if n0 == previous { n1 } else { n0 };
         (previous, current) = (current, next);
     }
@@ -691,19 +778,17 @@ impl Table {
             );
         }
         // Vertices of both slices at the same point.
-        let (mut i, mut j) = (0, 0);
-        let (a, b) = (&sides[LOWER].sorted, &sides[UPPER].sorted);
-        while i < a.len() && j < b.len() {
-            match a[i].0.cmp(&b[j].0) {
-                std::cmp::Ordering::Less => i += 1,
-                std::cmp::Ordering::Greater => j += 1,
-                std::cmp::Ordering::Equal => {
-                    claims.push((a[i].0, 2, COINCIDENT));
-                    i += 1;
-                    j += 1;
-                }
-            }
-        }
+        let (small, large) = if sides[LOWER].first.len() <= sides[UPPER].first.len() {
+            (&sides[LOWER].first, &sides[UPPER].first)
+        } else {
+            (&sides[UPPER].first, &sides[LOWER].first)
+        };
+        claims.extend(
+            small
+                .keys()
+                .filter(|k| large.contains_key(k))
+                .map(|&k| (k, 2, COINCIDENT)),
+        );
         claims.sort_unstable();
         claims.dedup();
 
@@ -752,10 +837,16 @@ impl Table {
 
     #[inline]
     fn get(&self, p: IPoint) -> Option<&TableEntry> {
+        self.position(p).map(|i| &self.entries[i as usize])
+    }
+
+    /// Index of the entry at `p`.
+    #[inline]
+    fn position(&self, p: IPoint) -> Option<u32> {
         if self.entries.is_empty() {
             return None;
         }
-        self.index.get(&key(p)).map(|&i| &self.entries[i as usize])
+        self.index.get(&key(p)).copied()
     }
 
     fn vertex(&self, entry: &TableEntry, map: &GridMap) -> BoundaryVertex {
@@ -825,9 +916,7 @@ impl Builder<'_> {
     /// Classifies the pieces the falling regions did not use: the rising edges (as directed
     /// edges with provenance) and the walls.
     #[allow(clippy::type_complexity)]
-    fn classify_rest(
-        &self,
-    ) -> Result<(Vec<(IPoint, IPoint, Prov)>, Vec<WallPiece>), OverlayError> {
+    fn classify_rest(&self) -> Result<(Vec<(IPoint, IPoint, Prov)>, Vec<WallPiece>), OverlayError> {
         let on_both = |p: IPoint| {
             self.table
                 .get(p)
@@ -841,9 +930,8 @@ impl Builder<'_> {
             (0..self.sides[slot].subedges.len() as u32).flat_map(move |t| {
                 (0..chains.pieces(t)).filter_map(move |i| {
                     let piece = chains.base(t) + i;
-                    (state[piece] == PieceState::Unused).then(|| {
-                        (t, piece, chains.point(t, i), chains.point(t, i + 1))
-                    })
+                    (state[piece] == PieceState::Unused)
+                        .then(|| (t, piece, chains.point(t, i), chains.point(t, i + 1)))
                 })
             })
         };
@@ -953,7 +1041,7 @@ impl Builder<'_> {
         for i in 0..n {
             let (previous, this) = (ring[(i + n - 1) % n], ring[i]);
             let p = this.a;
-            let places = match self.table.get(p) {
+            let places = match self.table.entries.get(this.special as usize) {
                 Some(entry) => {
                     for slot in [LOWER, UPPER] {
                         if let Some(ContourPoint::OnSegment(_)) = entry.places[slot] {
@@ -982,9 +1070,10 @@ impl Builder<'_> {
             } else {
                 1 - prefer
             };
-            let (t, _) = this.prov.tag(slot).ok_or_else(|| {
-                OverlayError::Internal("an output edge has no provenance".into())
-            })?;
+            let (t, _) = this
+                .prov
+                .tag(slot)
+                .ok_or_else(|| OverlayError::Internal("an output edge has no provenance".into()))?;
             edges.push(BoundaryEdge {
                 colour: Colour::of_side(SIDES[slot]),
                 segment: self.segment_of(slot, t),
@@ -1029,5 +1118,51 @@ impl Builder<'_> {
             }
         }
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::engine::area2;
+
+    /// Both ways of sorting rising rings into polygons agree: bounding boxes and exact
+    /// containment, and i_overlay's sweep (the fallback past the budget).
+    #[test]
+    fn hole_assignment_paths_agree() {
+        let ring = |points: &[[i32; 2]], ccw: bool| {
+            let mut p: Vec<IPoint> = points.iter().map(|q| IPoint::new(q[0], q[1])).collect();
+            if !ccw {
+                p.reverse();
+            }
+            (0..p.len())
+                .map(|i| (p[i], p[(i + 1) % p.len()], Prov::of(UPPER, i as u32)))
+                .collect::<Vec<_>>()
+        };
+        let square = |x: i32, y: i32, s: i32| [[x, y], [x + s, y], [x + s, y + s], [x, y + s]];
+        // Two squares side by side, each with a hole, one hole holding an island.
+        let mut edges = Vec::new();
+        edges.extend(ring(&square(0, 0, 10), true));
+        edges.extend(ring(&square(2, 2, 6), false));
+        edges.extend(ring(&square(4, 4, 2), true));
+        edges.extend(ring(&square(20, 0, 10), true));
+        edges.extend(ring(&square(21, 1, 2), false));
+        let summary = |polygons: Vec<RawPolygon>| {
+            let mut out: Vec<(i128, Vec<i128>)> = polygons
+                .iter()
+                .map(|p| {
+                    let mut holes: Vec<i128> = p.holes.iter().map(|h| area2(h)).collect();
+                    holes.sort_unstable();
+                    (area2(&p.outer), holes)
+                })
+                .collect();
+            out.sort_unstable();
+            out
+        };
+        let fast = rising_polygons_within(edges.clone(), &|_| ORDINARY, usize::MAX).unwrap();
+        let sweep = rising_polygons_within(edges, &|_| ORDINARY, 0).unwrap();
+        let expected = vec![(8, vec![]), (200, vec![-72]), (200, vec![-8])];
+        assert_eq!(summary(fast), expected);
+        assert_eq!(summary(sweep), expected);
     }
 }

@@ -6,7 +6,8 @@
 //! and the split points, every edge carrying its provenance.
 //!
 //! **Owns:** quantisation, the boolean engine (i_overlay's integer edge overlay; geo's BooleanOps
-//! only as the test oracle), and [`check_layer_overlay`], the executable form of the contract.
+//! only as the test oracle), and [`check_layer_overlay`] / [`check_normalised_slice`], the
+//! executable form of the contract.
 //! **Must not know:** triangulation, heights, meshes, files. geo and i_overlay types never leave
 //! this crate; it speaks `strata-core` types only.
 //!
@@ -29,15 +30,20 @@
 //! the *refined* contour.
 //!
 //! **Snapping.** A crossing of two segments is rarely a grid point; i_overlay rounds it to a grid
-//! point (snapping it onto a segment endpoint within its snap radius, which starts at one grid step)
-//! and both segments are bent through that point. So a split point may lie up to about one grid
-//! step off its segment; it is still, by identity, a point *of* that segment.
+//! point (snapping it onto a segment endpoint within its snap radius, which starts at one grid step
+//! and grows while it iterates) and both segments are bent through that point. So a split point may
+//! lie about a grid step off its segment; it is still, by identity, a point *of* that segment.
+//! Rounding can, near a vertex where three contour lines (nearly) meet, pull two pieces of one
+//! slice's contour onto the same grid point; the layer is then re-run with the offending segments
+//! of the other slice routed exactly through the nearby vertices (extra splits, reported like any
+//! other), which makes those crossings exact. If that does not help after a few rounds,
+//! [`OverlayError::SnapConflict`] is returned rather than a contour that touches itself.
 //!
 //! **One layer.** The refined lower contour (normalised vertices, then `lower_extra_splits`
-//! inserted as vertices in order along their segments) is the subject and the refined upper
-//! contour the clip, both with the even-odd rule. One full overlay extracts the falling regions
-//! (`Difference`) and cuts every segment; from that cut every contour *piece* is known, and each is
-//! classified exactly once:
+//! inserted as vertices in order of their projection onto their segments) is the subject and the
+//! refined upper contour the clip, both with the even-odd rule. One full i_overlay run extracts the
+//! falling regions (`Difference`) and cuts every segment; from that cut every contour *piece* is
+//! known, and each is classified exactly once:
 //! - a piece of one slice only bounds a falling region when it lies outside the other slice's
 //!   region and a rising one when it lies inside (the falling output says which);
 //! - a piece both slices share with the solid on opposite sides is a Blue edge of a falling region
@@ -45,9 +51,12 @@
 //! - a piece both slices share with the solid on the same side is a wall (the only pieces left
 //!   after the falling output that appear, with equal endpoints and direction, in both slices).
 //!
-//! The rising regions are then extracted by a second, small overlay of just the rising pieces
-//! (already cut, so it only links them into rings). Region rings are cut at repeated vertices into
-//! simple rings (outer counter-clockwise, holes clockwise).
+//! The rising pieces are then linked into rings directly (at a node with several ways out, the
+//! first one clockwise from the way in) and holes assigned to outer rings by exact containment of
+//! a hole edge's midpoint, with bounding boxes to skip most candidates (i_overlay's sweep takes over
+//! when that would be expensive). Region rings are cut at repeated vertices into simple rings
+//! (outer counter-clockwise, holes clockwise). [`cut_contours`] returns both contours exactly as
+//! the layer cut them.
 //!
 //! **Places, splits, junctions.** A point lies on both contours exactly when it is a vertex of
 //! both, an extra split of one lying on the other, or a point where i_overlay cut a segment; those
@@ -55,9 +64,11 @@
 //! occurrence, so pinches have one identity). Every other boundary vertex takes its place from the
 //! tags of its edges. A region vertex strictly inside a segment splits that segment:
 //! `lower_splits`/`upper_splits` are those points plus the extra splits, in order along each
-//! segment. A wall endpoint that is a refined point of one slice only lies `OnSegment` of the
-//! other and is not added to the other's splits. `junctions` are the table's points on both
-//! contours.
+//! segment; a point inside a segment of both slices that neither had as an extra split (a
+//! rounded crossing whose neighbouring pieces then coincided) splits both. A wall endpoint that is
+//! a refined point of one slice only lies `OnSegment` of the other and is not added to the other's
+//! splits (when i_overlay snapped it onto that segment it may lie about a grid step off it; the
+//! wall absorbs that sliver). `junctions` are the table's points on both contours.
 //!
 //! **Bookkeeping identity** (checked by [`check_layer_overlay`]): cut every segment of a slice at
 //! the refined points of both slices. Then every resulting piece of the lower contour is, exactly
@@ -74,9 +85,12 @@
 //! falling regions and Red edges of rising regions run along their contour, Blue edges of rising
 //! and Red edges of falling regions against it.
 //!
-//! **Fixpoint.** Given extra splits that include everything a previous call returned, the same
-//! cuts arise again (the extras make those crossings exact), so the same splits come back, plus
-//! only genuinely new ones.
+//! **Fixpoint.** Given extra splits that include everything a previous call returned, those
+//! points come back (extras always do), plus only new ones: the extras make the earlier crossings
+//! exact, and only where an extra bends a segment away from a point it had been snapped onto can
+//! a new crossing appear. Splits are listed in order along each segment as the layer cut it; once
+//! every split was given as an extra (the fixpoint), that is the order of their projections onto
+//! the segment, and calling again returns an identical layer.
 //!
 //! [`Grid`]: strata_core::Grid
 //! [`Grid::position`]: strata_core::Grid::position

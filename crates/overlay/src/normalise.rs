@@ -2,13 +2,13 @@
 
 use std::collections::BTreeSet;
 
-use i_overlay::core::edge_overlay::{EdgeOverlay, InputEdge};
+use i_overlay::core::edge_overlay::InputEdge;
 use i_overlay::core::fill_rule::FillRule;
 use i_overlay::core::overlay::ShapeType;
 use i_overlay::core::overlay_rule::OverlayRule;
 use strata_core::{Grid, NormalisedSlice, Repair, RepairKind, Slice};
 
-use crate::engine::{MAX_TAGGED_EDGES, Prov, simple_polygons};
+use crate::engine::{MAX_TAGGED_EDGES, Prov, edge_overlay, simple_polygons};
 use crate::grid::{GridMap, IPoint, key};
 use crate::{OverlayError, OverlayOptions};
 
@@ -77,7 +77,7 @@ pub fn normalise_slice(
         return Err(OverlayError::TooManyEdges { edges: total });
     }
     let mut edge_ring: Vec<usize> = Vec::with_capacity(total);
-    let mut overlay = EdgeOverlay::<i32, Prov>::new(total);
+    let mut overlay = edge_overlay(total);
     for (ring, points) in &kept {
         let n = points.len();
         for i in 0..n {
@@ -99,7 +99,7 @@ pub fn normalise_slice(
         overlay.build_vector_shapes(OverlayRule::Subject, FillRule::EvenOdd)
     };
     let records = overlay.into_data_store();
-    let polygons = simple_polygons(shapes, &|_| true)?;
+    let polygons = simple_polygons(shapes, &|_| 0)?;
 
     // Which input ring each output edge came from, and the contacts between rings.
     let ring_of = |prov: Prov| prov.tag(0).map(|(edge, _)| edge_ring[edge as usize]);
@@ -109,9 +109,7 @@ pub fn normalise_slice(
         for ring in std::iter::once(&polygon.outer).chain(&polygon.holes) {
             surviving.extend(ring.iter().filter_map(|e| ring_of(e.prov)));
             // Start each ring at its smallest (x, y) vertex: a canonical form for snapshots.
-            let start = (0..ring.len())
-                .min_by_key(|&i| key(ring[i].a))
-                .unwrap_or(0);
+            let start = (0..ring.len()).min_by_key(|&i| key(ring[i].a)).unwrap_or(0);
             let (tail, head) = ring.split_at(start);
             rings.push(head.iter().chain(tail).map(|e| map.position(e.a)).collect());
         }
@@ -155,7 +153,10 @@ pub fn normalise_slice(
     Ok(NormalisedSlice {
         z: slice.z,
         rings,
-        repairs: repairs.into_iter().map(|(_, key)| key.into_repair()).collect(),
+        repairs: repairs
+            .into_iter()
+            .map(|(_, key)| key.into_repair())
+            .collect(),
     })
 }
 
@@ -243,9 +244,7 @@ fn remove_spikes(points: &mut Vec<IPoint>) -> usize {
         }
         let (first, second) = (out[start], out[start + 1]);
         let (last, before_last) = (out[out.len() - 1], out[out.len() - 2]);
-        if last == first {
-            out.pop();
-        } else if is_spike(before_last, last, first) {
+        if last == first || is_spike(before_last, last, first) {
             out.pop();
         } else if is_spike(last, first, second) {
             start += 1;

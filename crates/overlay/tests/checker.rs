@@ -1,4 +1,5 @@
 //! The contract checker must reject broken overlays: each test corrupts a valid layer in one way.
+#![allow(clippy::unwrap_used)] // tests unwrap: a failure is the test failing
 
 mod common;
 
@@ -10,9 +11,14 @@ use strata_overlay::check_layer_overlay;
 fn layer() -> Layer {
     let layer = run(
         &[rect(0.0, 0.0, 4.0, 4.0), rect(1.0, 1.0, 2.0, 2.0)],
-        &[
-            vec![[2.0, 0.0], [6.0, 0.0], [6.0, 4.0], [2.0, 4.0], [2.0, 3.0], [3.0, 2.0]],
-        ],
+        &[vec![
+            [2.0, 0.0],
+            [6.0, 0.0],
+            [6.0, 4.0],
+            [2.0, 4.0],
+            [2.0, 3.0],
+            [3.0, 2.0],
+        ]],
     );
     let o = &layer.overlay;
     assert!(!o.falling.is_empty() && !o.rising.is_empty() && !o.walls.is_empty());

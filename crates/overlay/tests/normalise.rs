@@ -1,4 +1,5 @@
 //! Normalisation: the even-odd region, orientation, kept vertices and the typed repair list.
+#![allow(clippy::unwrap_used)] // tests unwrap: a failure is the test failing
 
 mod common;
 
@@ -61,7 +62,10 @@ fn a_clean_ring_is_kept_as_is_but_oriented() {
 #[test]
 fn figure_eight_is_resolved_by_even_odd() {
     let n = normalise(&[vec![[0.0, 0.0], [4.0, 4.0], [4.0, 0.0], [0.0, 4.0]]]);
-    assert_eq!(n.repairs, vec![repair(0, RepairKind::ResolvedSelfIntersection)]);
+    assert_eq!(
+        n.repairs,
+        vec![repair(0, RepairKind::ResolvedSelfIntersection)]
+    );
     assert_eq!(ring_areas(&n), vec![4.0, 4.0]);
 }
 
@@ -121,13 +125,16 @@ fn repeated_points_and_spikes_are_removed() {
             repair(0, RepairKind::RemovedSpikes { removed: 2 }),
         ]
     );
-    assert_eq!(n.rings, vec![vec![
-        DVec2::new(0.0, 0.0),
-        DVec2::new(4.0, 0.0),
-        DVec2::new(4.0, 4.0),
-        DVec2::new(2.0, 4.0),
-        DVec2::new(0.0, 4.0),
-    ]]);
+    assert_eq!(
+        n.rings,
+        vec![vec![
+            DVec2::new(0.0, 0.0),
+            DVec2::new(4.0, 0.0),
+            DVec2::new(4.0, 4.0),
+            DVec2::new(2.0, 4.0),
+            DVec2::new(0.0, 4.0),
+        ]]
+    );
 }
 
 #[test]
@@ -212,7 +219,11 @@ fn bad_points_are_named() {
     let far = slice(0.0, &[vec![[0.0, 0.0], [1e10, 0.0], [0.0, 1.0]]]);
     assert!(matches!(
         normalise_slice(&far, &grid, &OverlayOptions::default()),
-        Err(OverlayError::OutsideGrid { ring: 0, point: 1, .. })
+        Err(OverlayError::OutsideGrid {
+            ring: 0,
+            point: 1,
+            ..
+        })
     ));
     assert!(matches!(
         normalise_slice(&far, &grid, &OverlayOptions { grid_bits: 31 }),

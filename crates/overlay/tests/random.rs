@@ -5,6 +5,7 @@
 //! position, random (often self-intersecting) polygons on a coarse integer lattice so that edges
 //! coincide and vertices land on edges, overlapping lattice rectangles (pixel-like contours with
 //! collinear runs), and pairs where the upper slice is a slight edit of the lower one.
+#![allow(clippy::unwrap_used)] // tests unwrap: a failure is the test failing
 
 mod common;
 

@@ -1,6 +1,7 @@
 //! Hand-made layers: identical, touching, crossing, nested, collinear-overlapping,
 //! vertex-on-edge and empty slices, each run through every check of `common::run` (slice
 //! validity, the layer contract, areas against geo, the split fixpoint) plus its own assertions.
+#![allow(clippy::unwrap_used)] // tests unwrap: a failure is the test failing
 
 mod common;
 
@@ -13,7 +14,10 @@ fn colours(polygon: &strata_core::ColouredPolygon) -> (usize, usize) {
         .flat_map(|r| &r.edges)
         .filter(|e| e.colour == Colour::Blue)
         .count();
-    (blue, polygon.rings().map(|r| r.edges.len()).sum::<usize>() - blue)
+    (
+        blue,
+        polygon.rings().map(|r| r.edges.len()).sum::<usize>() - blue,
+    )
 }
 
 fn area(polygons: &[strata_core::ColouredPolygon]) -> f64 {
@@ -33,7 +37,10 @@ fn crossing_squares() {
     assert_eq!(o.junctions.len(), 2);
     assert!(o.junctions.iter().all(|j| matches!(
         (j.lower, j.upper),
-        (Some(ContourPoint::OnSegment(_)), Some(ContourPoint::OnSegment(_)))
+        (
+            Some(ContourPoint::OnSegment(_)),
+            Some(ContourPoint::OnSegment(_))
+        )
     )));
     assert_eq!(o.lower_splits.len(), 2);
     assert_eq!(o.upper_splits.len(), 2);
@@ -43,7 +50,8 @@ fn crossing_squares() {
 #[test]
 fn identical_contours_are_all_walls() {
     let ring = vec![[0.0, 0.0], [3.0, 0.0], [5.0, 1.0], [5.0, 5.0], [1.0, 4.0]];
-    let layer = run(&[ring.clone()], &[ring.clone()]);
+    let rings = [ring.clone()];
+    let layer = run(&rings, &rings);
     let o = &layer.overlay;
     assert!(o.falling.is_empty() && o.rising.is_empty());
     assert_eq!(o.walls.len(), ring.len());
@@ -65,7 +73,13 @@ fn identical_but_for_a_collinear_vertex() {
     // there, the lower segment is not split (the point is refined on the upper contour only).
     let layer = run(
         &[rect(0.0, 0.0, 4.0, 4.0)],
-        &[vec![[0.0, 0.0], [2.0, 0.0], [4.0, 0.0], [4.0, 4.0], [0.0, 4.0]]],
+        &[vec![
+            [0.0, 0.0],
+            [2.0, 0.0],
+            [4.0, 0.0],
+            [4.0, 4.0],
+            [0.0, 4.0],
+        ]],
     );
     let o = &layer.overlay;
     assert!(o.falling.is_empty() && o.rising.is_empty());
@@ -90,7 +104,10 @@ fn touching_at_a_vertex_from_outside() {
     assert_eq!(o.junctions.len(), 1);
     assert!(matches!(
         (o.junctions[0].lower, o.junctions[0].upper),
-        (Some(ContourPoint::Vertex { .. }), Some(ContourPoint::Vertex { .. }))
+        (
+            Some(ContourPoint::Vertex { .. }),
+            Some(ContourPoint::Vertex { .. })
+        )
     ));
     // The falling square's corner at the junction knows its upper place too.
     let corner = o.falling[0]
@@ -228,7 +245,10 @@ fn a_slice_against_an_empty_slice() {
     assert!(o.falling.iter().all(|p| p.is_single_coloured()));
 
     let layer = run(&[], &lower);
-    assert_eq!((layer.overlay.falling.len(), layer.overlay.rising.len()), (0, 1));
+    assert_eq!(
+        (layer.overlay.falling.len(), layer.overlay.rising.len()),
+        (0, 1)
+    );
     assert_eq!(colours(&layer.overlay.rising[0]), (0, 8));
 
     let layer = run(&[], &[]);

@@ -1,11 +1,10 @@
 //! Shared helpers of the overlay tests: building slices, running a layer end to end with every
 //! check, and geo's BooleanOps as the independent area oracle.
-#![allow(dead_code)]
+#![allow(dead_code, clippy::unwrap_used)] // shared by several test binaries; tests unwrap
 
 use geo::{Area, BooleanOps, Coord, LineString, MultiPolygon, Polygon};
 use strata_core::{
-    ContourObject, DVec2, Grid, LayerOverlay, NormalisedSlice, Ring, SegmentRef, Slice,
-    SplitPoint,
+    ContourObject, DVec2, Grid, LayerOverlay, NormalisedSlice, Ring, SegmentRef, Slice, SplitPoint,
 };
 use strata_overlay::{
     OverlayOptions, check_layer_overlay, check_normalised_slice, choose_grid, cut_contours,
@@ -144,8 +143,15 @@ pub fn check_fixpoint(
     };
     let mut current = first.clone();
     for pass in 2..=6 {
-        let next = overlay_layer(l, u, grid, &current.lower_splits, &current.upper_splits, options)
-            .map_err(|e| format!("pass {pass}: {e}"))?;
+        let next = overlay_layer(
+            l,
+            u,
+            grid,
+            &current.lower_splits,
+            &current.upper_splits,
+            options,
+        )
+        .map_err(|e| format!("pass {pass}: {e}"))?;
         check_layer_overlay(l, u, &next).map_err(|e| format!("pass {pass} check: {e}"))?;
         check_areas(l, u, &next, false).map_err(|e| format!("pass {pass}: {e}"))?;
         for (given, got) in [
@@ -163,9 +169,8 @@ pub fn check_fixpoint(
             for (slice, splits) in [(l, &next.lower_splits), (u, &next.upper_splits)] {
                 check_projection_order(slice, splits).map_err(|e| format!("pass {pass}: {e}"))?;
             }
-            let again =
-                overlay_layer(l, u, grid, &next.lower_splits, &next.upper_splits, options)
-                    .map_err(|e| format!("pass {}: {e}", pass + 1))?;
+            let again = overlay_layer(l, u, grid, &next.lower_splits, &next.upper_splits, options)
+                .map_err(|e| format!("pass {}: {e}", pass + 1))?;
             if again != next {
                 return Err(format!("pass {} differs from the fixpoint", pass + 1));
             }
@@ -211,7 +216,9 @@ pub fn check_areas(
     });
     let identity = rl.area() - ru.area() - (ours_f - ours_r);
     if identity.abs() > 1e-12 * scale.max(f64::MIN_POSITIVE) {
-        return Err(format!("area(L) − area(U) ≠ falling − rising by {identity}"));
+        return Err(format!(
+            "area(L) − area(U) ≠ falling − rising by {identity}"
+        ));
     }
     let compare = |tolerance: f64, (falling, rising): (f64, f64), what: &str| {
         let close = |a: f64, b: f64| (a - b).abs() <= tolerance * scale.max(f64::MIN_POSITIVE);
@@ -252,7 +259,11 @@ fn perimeter(slice: &NormalisedSlice) -> f64 {
     slice
         .rings
         .iter()
-        .map(|r| (0..r.len()).map(|i| (r[(i + 1) % r.len()] - r[i]).length()).sum::<f64>())
+        .map(|r| {
+            (0..r.len())
+                .map(|i| (r[(i + 1) % r.len()] - r[i]).length())
+                .sum::<f64>()
+        })
         .sum()
 }
 
