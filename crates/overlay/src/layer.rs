@@ -151,7 +151,6 @@ fn route_through_vertices(
 
 /// One run of the layer overlay on prepared slices.
 fn attempt(sides: &[Prepared; 2], map: &GridMap) -> Result<LayerOverlay, Failure> {
-    let map = *map;
     // The full overlay: cuts every segment, extracts the falling regions.
     let total = sides[LOWER].subedges.len() + sides[UPPER].subedges.len();
     let mut overlay = edge_overlay(total);
@@ -209,7 +208,7 @@ fn attempt(sides: &[Prepared; 2], map: &GridMap) -> Result<LayerOverlay, Failure
         sides,
         chains: &chains,
         table: &table,
-        map: &map,
+        map,
         state: [
             vec![PieceState::Unused; chains[LOWER].piece_count()],
             vec![PieceState::Unused; chains[UPPER].piece_count()],
@@ -251,7 +250,7 @@ fn attempt(sides: &[Prepared; 2], map: &GridMap) -> Result<LayerOverlay, Failure
         .entries
         .iter()
         .filter(|e| e.places.iter().all(Option::is_some))
-        .map(|e| table.vertex(e, &map))
+        .map(|e| table.vertex(e, map))
         .collect();
     Ok(LayerOverlay {
         falling,

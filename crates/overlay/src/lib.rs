@@ -243,8 +243,9 @@ pub enum OverlayError {
         edges: usize,
     },
     /// Snapping a crossing to the grid made one slice's contour touch or overlap itself away from
-    /// its vertices (two of its features lay within about one grid step of each other).
-    /// Normalising with a finer grid (larger [`OverlayOptions::grid_bits`]) avoids it.
+    /// its vertices (two of its features lay within a few grid steps of each other, where the
+    /// other contour crossed them), and routing the other contour through the nearby vertices did
+    /// not resolve it.
     #[error(
         "snapping made the {side:?} contour touch itself at {position}, away from its vertices"
     )]
