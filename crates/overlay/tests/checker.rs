@@ -26,7 +26,9 @@ fn layer() -> Layer {
     layer
 }
 
-fn rejects(layer: &Layer, corrupt: impl FnOnce(&mut LayerOverlay)) -> String {
+/// Corrupts the layer's overlay and returns the checker's complaint.
+fn rejects(corrupt: impl FnOnce(&mut LayerOverlay)) -> String {
+    let layer = layer();
     let mut overlay = layer.overlay.clone();
     corrupt(&mut overlay);
     assert_ne!(overlay, layer.overlay, "the corruption changed nothing");
@@ -42,22 +44,19 @@ fn the_valid_layer_passes() {
 
 #[test]
 fn a_missing_wall_is_caught() {
-    let layer = layer();
-    rejects(&layer, |o| {
+    rejects(|o| {
         o.walls.pop();
     });
 }
 
 #[test]
 fn a_duplicated_wall_is_caught() {
-    let layer = layer();
-    rejects(&layer, |o| o.walls.push(o.walls[0]));
+    rejects(|o| o.walls.push(o.walls[0]));
 }
 
 #[test]
 fn a_wrong_colour_is_caught() {
-    let layer = layer();
-    rejects(&layer, |o| {
+    rejects(|o| {
         let e = &mut o.falling[0].outer.edges[0];
         e.colour = match e.colour {
             Colour::Blue => Colour::Red,
@@ -68,8 +67,7 @@ fn a_wrong_colour_is_caught() {
 
 #[test]
 fn a_wrong_segment_is_caught() {
-    let layer = layer();
-    rejects(&layer, |o| {
+    rejects(|o| {
         let e = &mut o.rising[0].outer.edges[0];
         e.segment.segment = (e.segment.segment + 1) % 4;
     });
@@ -77,8 +75,7 @@ fn a_wrong_segment_is_caught() {
 
 #[test]
 fn a_missing_place_is_caught() {
-    let layer = layer();
-    rejects(&layer, |o| {
+    rejects(|o| {
         let v = o.falling[0]
             .outer
             .vertices
@@ -91,8 +88,7 @@ fn a_missing_place_is_caught() {
 
 #[test]
 fn a_wrong_identity_is_caught() {
-    let layer = layer();
-    rejects(&layer, |o| {
+    rejects(|o| {
         let v = o.falling[0]
             .outer
             .vertices
@@ -107,16 +103,14 @@ fn a_wrong_identity_is_caught() {
 
 #[test]
 fn a_missing_split_is_caught() {
-    let layer = layer();
-    rejects(&layer, |o| {
+    rejects(|o| {
         o.lower_splits.pop();
     });
 }
 
 #[test]
 fn an_extra_split_is_caught() {
-    let layer = layer();
-    rejects(&layer, |o| {
+    rejects(|o| {
         let mut s = o.lower_splits[0];
         s.segment.ring = 0;
         s.segment.segment = 0;
@@ -127,14 +121,12 @@ fn an_extra_split_is_caught() {
 
 #[test]
 fn unsorted_junctions_are_caught() {
-    let layer = layer();
-    rejects(&layer, |o| o.junctions.reverse());
+    rejects(|o| o.junctions.reverse());
 }
 
 #[test]
 fn a_reversed_ring_is_caught() {
-    let layer = layer();
-    rejects(&layer, |o| {
+    rejects(|o| {
         let ring = &mut o.falling[0].outer;
         ring.vertices.reverse();
         ring.edges.reverse();
@@ -144,16 +136,14 @@ fn a_reversed_ring_is_caught() {
 
 #[test]
 fn a_moved_vertex_is_caught() {
-    let layer = layer();
-    rejects(&layer, |o| {
+    rejects(|o| {
         o.rising[0].outer.vertices[1].position += DVec2::new(0.25, 0.0);
     });
 }
 
 #[test]
 fn a_dropped_region_is_caught() {
-    let layer = layer();
-    rejects(&layer, |o| {
+    rejects(|o| {
         o.rising.pop();
     });
 }

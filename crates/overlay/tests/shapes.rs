@@ -280,28 +280,7 @@ fn pinched_lower_slice() {
 
 #[test]
 fn pixel_staircases_share_collinear_runs() {
-    let lower = vec![
-        [0.0, 0.0],
-        [3.0, 0.0],
-        [3.0, 1.0],
-        [4.0, 1.0],
-        [4.0, 3.0],
-        [2.0, 3.0],
-        [2.0, 2.0],
-        [0.0, 2.0],
-    ];
-    let upper = vec![
-        [0.0, 0.0],
-        [1.0, 0.0],
-        [2.0, 0.0],
-        [3.0, 0.0],
-        [3.0, 2.0],
-        [4.0, 2.0],
-        [4.0, 3.0],
-        [1.0, 3.0],
-        [1.0, 2.0],
-        [0.0, 2.0],
-    ];
+    let (lower, upper) = (staircase_lower(), staircase_upper());
     let layer = run(&[lower], &[upper]);
     let o = &layer.overlay;
     // The bottom run is shared with the solid on the same side: walls, cut at the upper's

@@ -69,34 +69,8 @@ fn summary(o: &LayerOverlay) -> String {
 
 #[test]
 fn staircases_and_a_crossing_ring() {
-    let lower = [
-        vec![
-            [0.0, 0.0],
-            [3.0, 0.0],
-            [3.0, 1.0],
-            [4.0, 1.0],
-            [4.0, 3.0],
-            [2.0, 3.0],
-            [2.0, 2.0],
-            [0.0, 2.0],
-        ],
-        vec![[6.0, 0.0], [8.0, 0.0], [7.0, 2.0]],
-    ];
-    let upper = [
-        vec![
-            [0.0, 0.0],
-            [1.0, 0.0],
-            [2.0, 0.0],
-            [3.0, 0.0],
-            [3.0, 2.0],
-            [4.0, 2.0],
-            [4.0, 3.0],
-            [1.0, 3.0],
-            [1.0, 2.0],
-            [0.0, 2.0],
-        ],
-        vec![[6.0, 1.0], [8.0, 1.0], [7.0, 3.0]],
-    ];
+    let lower = [staircase_lower(), vec![[6.0, 0.0], [8.0, 0.0], [7.0, 2.0]]];
+    let upper = [staircase_upper(), vec![[6.0, 1.0], [8.0, 1.0], [7.0, 3.0]]];
     let layer = run(&lower, &upper);
     insta::assert_snapshot!(summary(&layer.overlay));
 }

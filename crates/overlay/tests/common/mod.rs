@@ -27,6 +27,37 @@ pub fn rect(x0: f64, y0: f64, x1: f64, y1: f64) -> Vec<[f64; 2]> {
     vec![[x0, y0], [x1, y0], [x1, y1], [x0, y1]]
 }
 
+/// A pixel-staircase contour (the lower slice of the staircase fixtures).
+pub fn staircase_lower() -> Vec<[f64; 2]> {
+    vec![
+        [0.0, 0.0],
+        [3.0, 0.0],
+        [3.0, 1.0],
+        [4.0, 1.0],
+        [4.0, 3.0],
+        [2.0, 3.0],
+        [2.0, 2.0],
+        [0.0, 2.0],
+    ]
+}
+
+/// The staircase one slice up: it shares the bottom run (with extra collinear vertices) and
+/// parts of the sides with [`staircase_lower`].
+pub fn staircase_upper() -> Vec<[f64; 2]> {
+    vec![
+        [0.0, 0.0],
+        [1.0, 0.0],
+        [2.0, 0.0],
+        [3.0, 0.0],
+        [3.0, 2.0],
+        [4.0, 2.0],
+        [4.0, 3.0],
+        [1.0, 3.0],
+        [1.0, 2.0],
+        [0.0, 2.0],
+    ]
+}
+
 /// A normalised layer and its overlay.
 pub struct Layer {
     pub grid: Grid,
