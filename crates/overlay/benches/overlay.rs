@@ -1,6 +1,8 @@
 //! Throughput of one layer overlay: two wavy circles, slightly offset and with different wave
 //! counts so that they cross about every ten vertices, at 1k, 10k, 100k and 1M input vertices
-//! (both slices together). Normalisation is timed separately on one slice.
+//! (both slices together). Normalisation is timed separately on one slice, and i_overlay's plain
+//! integer difference of the same two rings (no provenance, no second region set, no walls) as the
+//! engine's floor.
 
 use std::f64::consts::TAU;
 
@@ -82,5 +84,45 @@ fn normalise(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, layer, normalise);
+fn engine_floor(c: &mut Criterion) {
+    use i_overlay::core::fill_rule::FillRule;
+    use i_overlay::core::overlay::{Overlay, ShapeType};
+    use i_overlay::core::overlay_rule::OverlayRule;
+    use i_overlay::core::solver::{Precision, Solver, Strategy};
+    use i_overlay::i_float::int::point::IntPoint;
+
+    let mut group = c.benchmark_group("i_overlay_difference");
+    for total in [100_000, 1_000_000] {
+        let (grid, l, u) = normalised(total);
+        let ints = |slice: &NormalisedSlice| -> Vec<IntPoint<i32>> {
+            slice.rings[0]
+                .iter()
+                .map(|p| {
+                    let [x, y] = grid.snap(*p);
+                    IntPoint::new(x as i32, y as i32)
+                })
+                .collect()
+        };
+        let (a, b) = (ints(&l), ints(&u));
+        group.throughput(Throughput::Elements((a.len() + b.len()) as u64));
+        group.sample_size(10);
+        group.bench_with_input(BenchmarkId::from_parameter(total), &total, |bench, _| {
+            bench.iter(|| {
+                let solver = Solver {
+                    strategy: Strategy::Auto,
+                    precision: Precision::HIGH,
+                    multithreading: None,
+                };
+                let mut overlay =
+                    Overlay::new_custom(a.len() + b.len(), Default::default(), solver);
+                overlay.add_contour(&a, ShapeType::Subject);
+                overlay.add_contour(&b, ShapeType::Clip);
+                overlay.overlay(OverlayRule::Difference, FillRule::EvenOdd)
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, layer, normalise, engine_floor);
 criterion_main!(benches);

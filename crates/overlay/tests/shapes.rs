@@ -346,3 +346,78 @@ fn holes_touching_each_other_and_the_outer_ring() {
     );
     assert!(!layer.overlay.falling.is_empty());
 }
+
+#[test]
+fn unusable_inputs_are_named() {
+    use strata_core::Side;
+    use strata_overlay::{OverlayError, OverlayOptions, SliceProblem, SplitProblem, overlay_layer};
+    let layer = run(&[rect(0.0, 0.0, 4.0, 4.0)], &[rect(2.0, 2.0, 6.0, 6.0)]);
+    let options = OverlayOptions::default();
+    let unknown = SplitPoint {
+        segment: SegmentRef {
+            ring: 0,
+            segment: 9,
+        },
+        position: DVec2::new(1.0, 0.0),
+    };
+    assert_eq!(
+        overlay_layer(
+            &layer.lower,
+            &layer.upper,
+            &layer.grid,
+            &[],
+            &[unknown],
+            &options
+        ),
+        Err(OverlayError::InvalidSplit {
+            side: Side::Upper,
+            index: 0,
+            problem: SplitProblem::UnknownSegment
+        })
+    );
+    let off_grid = SplitPoint {
+        segment: SegmentRef {
+            ring: 0,
+            segment: 0,
+        },
+        position: DVec2::new(1.0 + layer.grid.step / 3.0, 0.0),
+    };
+    assert!(matches!(
+        overlay_layer(
+            &layer.lower,
+            &layer.upper,
+            &layer.grid,
+            &[off_grid],
+            &[],
+            &options
+        ),
+        Err(OverlayError::InvalidSplit {
+            side: Side::Lower,
+            problem: SplitProblem::NotOnGrid,
+            ..
+        })
+    ));
+    let mut moved = layer.lower.clone();
+    moved.rings[0][2].x += layer.grid.step / 4.0;
+    assert!(matches!(
+        overlay_layer(&moved, &layer.upper, &layer.grid, &[], &[], &options),
+        Err(OverlayError::InvalidSlice {
+            side: Side::Lower,
+            ring: 0,
+            vertex: 2,
+            problem: SliceProblem::NotOnGrid,
+            ..
+        })
+    ));
+    let mut repeated = layer.upper.clone();
+    let first = repeated.rings[0][0];
+    repeated.rings[0].insert(1, first);
+    assert!(matches!(
+        overlay_layer(&layer.lower, &repeated, &layer.grid, &[], &[], &options),
+        Err(OverlayError::InvalidSlice {
+            side: Side::Upper,
+            problem: SliceProblem::RepeatedVertex,
+            ..
+        })
+    ));
+}
