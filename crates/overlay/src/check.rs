@@ -417,49 +417,7 @@ pub fn check_layer_overlay(
     overlay: &LayerOverlay,
 ) -> Result<(), String> {
     check_regions(overlay)?;
-<<<<<<< HEAD
-
-    // The pieces of each contour.
-    let mut pieces: [Vec<(SegmentRef, DVec2, DVec2, PieceKind)>; 2] = [Vec::new(), Vec::new()];
-    for (set, polygons) in [(0usize, &overlay.falling), (1, &overlay.rising)] {
-        for polygon in polygons {
-            for ring in polygon.rings() {
-                let n = ring.vertices.len();
-                for (i, e) in ring.edges.iter().enumerate() {
-                    let (a, b) = (
-                        ring.vertices[i].position,
-                        ring.vertices[(i + 1) % n].position,
-                    );
-                    let slot = e.colour.side() as usize;
-                    // Along the contour exactly when the region lies inside that slice.
-                    let along = (slot == 0) == (set == 0);
-                    let (from, to) = if along { (a, b) } else { (b, a) };
-                    pieces[slot].push((e.segment, from, to, PieceKind::Region));
-                }
-            }
-        }
-    }
-    for wall in &overlay.walls {
-        let (a, b) = (wall.start.position, wall.end.position);
-        pieces[0].push((wall.lower, a, b, PieceKind::Wall));
-        pieces[1].push((wall.upper, a, b, PieceKind::Wall));
-        for end in [&wall.start, &wall.end] {
-            if end.lower.is_none() || end.upper.is_none() {
-                return Err(format!(
-                    "wall end {} lacks a place on one contour",
-                    end.position
-                ));
-            }
-        }
-    }
-    let [lower_pieces, upper_pieces] = pieces;
-    let found = [
-        chains("lower", lower, lower_pieces)?,
-        chains("upper", upper, upper_pieces)?,
-    ];
-=======
     let found = contour_chains(lower, upper, overlay)?;
->>>>>>> main
     let names = ["lower", "upper"];
 
     // Split lists against the cuts.

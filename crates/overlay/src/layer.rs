@@ -510,15 +510,7 @@ impl<'a> Prepared<'a> {
     /// The vertex (first occurrence) at key `k`, if any.
     #[inline]
     fn vertex_at(&self, k: u64) -> Option<u32> {
-<<<<<<< HEAD
-        let i = self.sorted.partition_point(|&(sk, _)| sk < k);
-        self.sorted
-            .get(i)
-            .filter(|(sk, _)| *sk == k)
-            .map(|&(_, f)| f)
-=======
         self.first.get(&k).copied()
->>>>>>> main
     }
 
     fn vertex_point(&self, flat: u32) -> ContourPoint {
@@ -807,12 +799,6 @@ impl Table {
             let mut places = [None, None];
             let mut extra = [false, false];
             for (slot, side) in sides.iter().enumerate() {
-<<<<<<< HEAD
-                let mut inside = group.iter().filter(|c| c.1 as usize == slot).map(|c| c.2);
-                let conflict = || OverlayError::SnapConflict {
-                    side: side.side,
-                    position: map.position(point),
-=======
                 extra[slot] = group.iter().any(|c| c.1 == slot as u8 | EXTRA);
                 let mut segments: Vec<u32> = group
                     .iter()
@@ -825,7 +811,6 @@ impl Table {
                 let conflict = || Failure::Conflict {
                     slot,
                     positions: vec![point],
->>>>>>> main
                 };
                 places[slot] = match (side.vertex_at(k), inside.next()) {
                     (Some(_), Some(_)) => return Err(conflict()),

@@ -251,15 +251,6 @@ pub fn check_areas(
             "area(L) − area(U) ≠ falling − rising by {identity}"
         ));
     }
-<<<<<<< HEAD
-    // And exactly by the slices: |L| − |R∩L|... the signed identity area(L) − area(U) =
-    // falling − rising holds for any correct overlay.
-    let identity = l.area() - u.area() - (ours_f - ours_r);
-    if identity.abs() > 1e-9 * scale.max(f64::MIN_POSITIVE) {
-        return Err(format!(
-            "area(L) − area(U) ≠ falling − rising by {identity}"
-        ));
-=======
     let compare = |tolerance: f64, (falling, rising): (f64, f64), what: &str| {
         let close = |a: f64, b: f64| (a - b).abs() <= tolerance * scale.max(f64::MIN_POSITIVE);
         if close(ours_f, falling) && close(ours_r, rising) {
@@ -272,7 +263,6 @@ pub fn check_areas(
     };
     if exact_oracle {
         compare(1e-9, oracle_areas(&rl, &ru), "refined contours")?;
->>>>>>> main
     }
     // Without the refinement, geo rounds the crossings itself (and snaps our points onto its own
     // grid of about 2^-29 of the box): each boundary point moves by at most a few of those steps,
