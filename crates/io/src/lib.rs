@@ -1,8 +1,9 @@
 //! # strata-io
 //!
 //! The only crate that touches the file system: contour readers (`strata-contours/1` JSON,
-//! DICOM RTSTRUCT) producing a [`ContourStack`], and mesh writers (glb, OBJ, STL, PLY) taking
-//! [`NamedMesh`]es. Writers write to a temporary sibling and rename, so a failure never leaves a
+//! DICOM RTSTRUCT) producing a [`ContourStack`], mesh writers (glb, OBJ, STL, PLY) taking
+//! [`NamedMesh`]es, and mesh readers ([`read_meshes`], for the same four formats) giving them
+//! back. Writers write to a temporary sibling and rename, so a failure never leaves a
 //! half-written file.
 //!
 //! **Owns:** formats, paths, atomic writes. **Must not know:** any geometry stage.
@@ -12,7 +13,12 @@
 #![cfg_attr(not(test), warn(clippy::unwrap_used))]
 
 pub mod json;
+pub mod mesh_read;
 pub use json::{
     ContoursRead, ReadError, ReadErrorKind, ReaderRepair, ReaderRepairKind, contours_to_json,
     parse_contours_json, read_contours_json,
+};
+pub use mesh_read::{
+    MeshInputFormat, MeshReadError, MeshReadErrorKind, Place, parse_meshes, read_meshes,
+    sniff_mesh_format,
 };
