@@ -34,6 +34,11 @@ enum Command {
     /// Prints objects, slices, contours, vertices, bounding box, slice spacing, and what was
     /// repaired or rejected.
     Check(check::CheckArgs),
+    /// Draw a shaded picture of a mesh file (SVG or PNG).
+    ///
+    /// A three-quarter view by default, or any azimuth and elevation; coloured by object or by
+    /// vertex class; optionally with a histogram of the dihedral angles.
+    Render(strata_cli::render::command::RenderArgs),
     /// Panics on purpose, so that the tests can check how internal errors are reported.
     #[cfg(debug_assertions)]
     #[command(hide = true)]
@@ -59,6 +64,13 @@ fn run(cli: &Cli) -> Result<(), Failure> {
     let mut out = stdout.lock();
     match &cli.command {
         Command::Check(args) => check::run(args, &mut out)?,
+        Command::Render(args) => {
+            use strata_cli::render::command::{RenderFailure, run};
+            run(args, &mut out).map_err(|failure| match failure {
+                RenderFailure::BadInput(message) => Failure::BadInput(message),
+                RenderFailure::Output(error) => Failure::Output(error),
+            })?;
+        }
         #[cfg(debug_assertions)]
         Command::DebugPanic => panic!("debug-panic was asked to panic"),
     }
