@@ -16,7 +16,7 @@ fn scratch(test: &str) -> PathBuf {
         .join("render_cli")
         .join(test);
     let _ = fs::remove_dir_all(&dir);
-    fs::create_dir_all(&dir).unwrap();
+    fs::create_dir_all(&dir).expect("test setup");
     dir
 }
 
@@ -35,8 +35,13 @@ fn text(bytes: &[u8]) -> String {
 /// The names in `dir`, sorted.
 fn listing(dir: &Path) -> Vec<String> {
     let mut names: Vec<String> = fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .expect("test setup")
+        .map(|e| {
+            e.expect("test setup")
+                .file_name()
+                .to_string_lossy()
+                .into_owned()
+        })
         .collect();
     names.sort();
     names
@@ -56,16 +61,17 @@ fn write_obj(path: &Path, objects: &[(&str, TriMesh)]) {
     let mut out = String::from("# written by the render_cli test\n");
     let mut first = 1;
     for (name, mesh) in objects {
-        writeln!(out, "o {name}").unwrap();
+        writeln!(out, "o {name}").expect("test setup");
         for p in &mesh.positions {
-            writeln!(out, "v {} {} {}", p.x, p.y, p.z).unwrap();
+            writeln!(out, "v {} {} {}", p.x, p.y, p.z).expect("test setup");
         }
         for t in &mesh.triangles {
-            writeln!(out, "f {} {} {}", first + t[0], first + t[1], first + t[2]).unwrap();
+            writeln!(out, "f {} {} {}", first + t[0], first + t[1], first + t[2])
+                .expect("test setup");
         }
         first += mesh.positions.len() as u32;
     }
-    fs::write(path, out).unwrap();
+    fs::write(path, out).expect("test setup");
 }
 
 fn write_ply(path: &Path, objects: &[(&str, TriMesh)]) {
@@ -79,7 +85,7 @@ fn write_ply(path: &Path, objects: &[(&str, TriMesh)]) {
             header,
             "comment strata object {i} vertices {v0} {v} faces {f0} {f} name {name}"
         )
-        .unwrap();
+        .expect("test setup");
         v0 += v;
         f0 += f;
     }
@@ -89,7 +95,7 @@ fn write_ply(path: &Path, objects: &[(&str, TriMesh)]) {
          property uchar class\nelement face {faces}\nproperty list uchar uint vertex_indices\n\
          end_header\n"
     )
-    .unwrap();
+    .expect("test setup");
     let mut bytes = header.into_bytes();
     for (_, mesh) in objects {
         for p in &mesh.positions {
@@ -110,7 +116,7 @@ fn write_ply(path: &Path, objects: &[(&str, TriMesh)]) {
         }
         offset += mesh.positions.len() as u32;
     }
-    fs::write(path, bytes).unwrap();
+    fs::write(path, bytes).expect("test setup");
 }
 
 #[test]
