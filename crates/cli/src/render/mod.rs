@@ -133,7 +133,7 @@ impl Default for RenderOptions {
             edges: false,
             edge_width_px: 0.6,
             seam_overlap_px: 0.5,
-            max_overlap_piece_px: 8.0,
+            max_overlap_piece_px: 4.0,
             lighting: Lighting::default(),
             background: [255, 255, 255, 255],
         }

@@ -1,7 +1,7 @@
 //! What both pictures share: the camera, the fit to the image, shading, colouring, back-face
 //! handling and the painter's order. The SVG and PNG writers only draw the [`Scene`].
 
-use strata::core::checks::{edge_stats, signed_volume};
+use strata::core::checks::signed_volume;
 use strata::core::{DVec2, DVec3, NamedMesh, TriMesh, VertexClass};
 
 use super::overlap::split_overlapping;
@@ -135,21 +135,32 @@ pub(super) fn build(meshes: &[NamedMesh], options: &RenderOptions) -> Scene {
         }
     }
     let mut facets = split_overlapping(facets, options.max_overlap_piece_px);
-    // Far to near; equal depths in object, triangle and piece order, so the order is total and
-    // the picture is the same on every run.
+    // Far to near, in a total order, so the picture is the same on every run.
     sort_far_to_near(&mut facets);
     Scene { facets }
 }
 
-/// Sorts far to near by centroid depth; ties in object, then triangle order (a stable sort
-/// keeps the pieces of one triangle in the order they were cut).
-fn sort_far_to_near(facets: &mut [Facet]) {
-    facets.sort_by(|p, q| {
-        p.depth()
-            .total_cmp(&q.depth())
-            .then(p.object.cmp(&q.object))
-            .then(p.triangle.cmp(&q.triangle))
-    });
+/// Sorts far to near by centroid depth; ties in object, then triangle, then list order (the
+/// pieces of one triangle are listed in the order they were cut), so the order is total.
+/// Compact keys are sorted and the facets gathered once, cheaper than moving facets around.
+fn sort_far_to_near(facets: &mut Vec<Facet>) {
+    let mut keys: Vec<(u64, u32, u32, u32)> = facets
+        .iter()
+        .enumerate()
+        .map(|(i, f)| (ordered_bits(f.depth()), f.object, f.triangle, i as u32))
+        .collect();
+    keys.sort_unstable();
+    *facets = keys.iter().map(|k| facets[k.3 as usize]).collect();
+}
+
+/// The bits of `x` as an integer that orders like [`f64::total_cmp`].
+fn ordered_bits(x: f64) -> u64 {
+    let bits = x.to_bits();
+    if bits >> 63 == 1 {
+        !bits
+    } else {
+        bits | 1 << 63
+    }
 }
 
 /// How one object's back faces are treated.
@@ -177,7 +188,7 @@ fn resolve_back_faces(mesh: &TriMesh, mode: BackFaces) -> ResolvedBackFaces {
             cull: false,
             orientation: 1.0,
         },
-        BackFaces::Auto if valid && edge_stats(mesh).is_watertight() => ResolvedBackFaces {
+        BackFaces::Auto if valid && is_watertight(mesh) => ResolvedBackFaces {
             cull: true,
             orientation: if signed_volume(mesh) < 0.0 { -1.0 } else { 1.0 },
         },
@@ -186,6 +197,33 @@ fn resolve_back_faces(mesh: &TriMesh, mode: BackFaces) -> ResolvedBackFaces {
             orientation: 1.0,
         },
     }
+}
+
+/// True when every edge is used by exactly two triangles, once in each direction — what
+/// [`strata::core::checks::EdgeStats::is_watertight`] says, computed on sorted `u64` edge keys,
+/// several times faster for meshes of millions of triangles. Indices must be in range.
+fn is_watertight(mesh: &TriMesh) -> bool {
+    // An edge a → b goes to `forward` when a < b and to `backward` (as b → a) otherwise: each
+    // undirected edge must appear once in each list.
+    let mut forward: Vec<u64> = Vec::with_capacity(mesh.triangles.len() * 3 / 2 + 1);
+    let mut backward: Vec<u64> = Vec::with_capacity(mesh.triangles.len() * 3 / 2 + 1);
+    for t in &mesh.triangles {
+        for i in 0..3 {
+            let (a, b) = (t[i], t[(i + 1) % 3]);
+            match a.cmp(&b) {
+                std::cmp::Ordering::Less => forward.push(u64::from(a) << 32 | u64::from(b)),
+                std::cmp::Ordering::Greater => backward.push(u64::from(b) << 32 | u64::from(a)),
+                // A repeated corner: not a proper triangle of a closed surface.
+                std::cmp::Ordering::Equal => return false,
+            }
+        }
+    }
+    if forward.len() != backward.len() {
+        return false;
+    }
+    forward.sort_unstable();
+    backward.sort_unstable();
+    forward == backward && forward.windows(2).all(|w| w[0] != w[1])
 }
 
 /// The map from camera-plane coordinates to pixels: the projected extent of every drawable
@@ -387,6 +425,53 @@ mod tests {
                     assert!(distance >= 0.5 - 1e-9, "{distance}");
                 }
             }
+        }
+    }
+
+    #[test]
+    fn watertightness_matches_the_core_check() {
+        use strata::core::checks::{edge_stats, samples::cuboid};
+        let cube = cuboid(DVec3::ZERO, DVec3::ONE);
+        let mut open = cube.clone();
+        open.triangles.pop();
+        let mut flipped = cube.clone();
+        flipped.triangles[3].swap(0, 1);
+        let mut doubled = cube.clone();
+        doubled.append(&cube);
+        for t in doubled.triangles.iter_mut().skip(12) {
+            for v in t.iter_mut() {
+                *v -= 8;
+            }
+        }
+        let mut pinched = cube.clone();
+        pinched.triangles.push([0, 0, 1]);
+        let torus = strata::core::checks::samples::torus(3.0, 1.0, 9, 5);
+        for mesh in [cube, open, flipped, doubled, pinched, torus] {
+            assert_eq!(
+                is_watertight(&mesh),
+                edge_stats(&mesh).is_watertight()
+                    && !mesh
+                        .triangles
+                        .iter()
+                        .any(|t| t[0] == t[1] || t[1] == t[2] || t[2] == t[0])
+            );
+        }
+    }
+
+    #[test]
+    fn depth_keys_order_like_total_cmp() {
+        let values = [
+            f64::NEG_INFINITY,
+            -1e300,
+            -2.5,
+            -0.0,
+            0.0,
+            1e-300,
+            3.0,
+            f64::INFINITY,
+        ];
+        for pair in values.windows(2) {
+            assert!(ordered_bits(pair[0]) < ordered_bits(pair[1]), "{pair:?}");
         }
     }
 
