@@ -153,6 +153,22 @@ fn class_from_code(code: i64) -> Option<VertexClass> {
     }
 }
 
+/// The file as text (a text format), without a leading byte-order mark.
+fn utf8_text(bytes: &[u8]) -> Result<&str, ParseError> {
+    let text = std::str::from_utf8(bytes).map_err(|e| {
+        let offset = e.valid_up_to();
+        let line = 1 + bytes[..offset].iter().filter(|&&b| b == b'\n').count();
+        (
+            Some(Place::Line(line)),
+            error::syntax(format!(
+                "the file is not UTF-8 text (the first invalid byte is at offset {offset})"
+            )),
+        )
+    })?;
+    // Editors on some systems start UTF-8 files with a byte-order mark; it carries no meaning.
+    Ok(text.strip_prefix('\u{feff}').unwrap_or(text))
+}
+
 /// What a format parser returns on failure: where (when known) and what.
 type ParseError = (Option<Place>, MeshReadErrorKind);
 

@@ -4,7 +4,7 @@ use strata_core::{DVec3, NamedMesh, VertexClass};
 
 use super::assemble::{PooledObject, fan, split_pool};
 use super::error::{MeshReadErrorKind, syntax};
-use super::{ParseError, Place};
+use super::{ParseError, Place, utf8_text};
 
 /// Statements that carry nothing a triangle mesh needs: texture and normal vertices, groups,
 /// smoothing, materials, lines, points and the free-form geometry statements.
@@ -75,17 +75,7 @@ fn class_from_word(word: &str) -> Option<VertexClass> {
 }
 
 pub(super) fn parse(bytes: &[u8], fallback_name: &str) -> Result<Vec<NamedMesh>, ParseError> {
-    let text = std::str::from_utf8(bytes).map_err(|e| {
-        let offset = e.valid_up_to();
-        let line = 1 + bytes[..offset].iter().filter(|&&b| b == b'\n').count();
-        (
-            Some(Place::Line(line)),
-            syntax(format!(
-                "the file is not UTF-8 text (the first invalid byte is at offset {offset})"
-            )),
-        )
-    })?;
-    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let text = utf8_text(bytes)?;
 
     let mut positions: Vec<DVec3> = Vec::new();
     let mut classes: Vec<VertexClass> = Vec::new();

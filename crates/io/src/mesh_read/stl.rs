@@ -5,7 +5,7 @@ use strata_core::NamedMesh;
 
 use super::assemble::weld_soup;
 use super::error::{MeshReadErrorKind, syntax, truncated};
-use super::{ParseError, Place};
+use super::{ParseError, Place, utf8_text};
 
 const HEADER_BYTES: usize = 80;
 const FACET_BYTES: usize = 50;
@@ -130,16 +130,7 @@ enum Expect {
 }
 
 pub(super) fn parse_ascii(bytes: &[u8], fallback_name: &str) -> Result<Vec<NamedMesh>, ParseError> {
-    let text = std::str::from_utf8(bytes).map_err(|e| {
-        let offset = e.valid_up_to();
-        let line = 1 + bytes[..offset].iter().filter(|&&b| b == b'\n').count();
-        (
-            Some(Place::Line(line)),
-            syntax(format!(
-                "an ASCII STL file is text, but byte {offset} is not UTF-8"
-            )),
-        )
-    })?;
+    let text = utf8_text(bytes)?;
     let mut meshes = Vec::new();
     let mut name = String::new();
     let mut corners: Vec<[f32; 3]> = Vec::new();
