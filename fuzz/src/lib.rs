@@ -1,5 +1,8 @@
-//! The fuzz entry points: each feeds arbitrary bytes to one strata-io reader. A reader may
-//! return any error; it must never panic, hang or allocate without bound.
+//! The fuzz entry points. The reader targets feed arbitrary bytes to one strata-io reader: it
+//! may return any error, but must never panic, hang or allocate without bound. The pipeline
+//! target decodes the bytes into a small valid stack (`strata_tests::decode`), reconstructs it
+//! and checks every invariant: a typed error is fine only where the input cannot be built, a
+//! broken invariant is a crash like a panic.
 
 /// The RTSTRUCT reader, on every ROI and on a selection by name.
 pub fn rtstruct(data: &[u8]) {
@@ -9,21 +12,40 @@ pub fn rtstruct(data: &[u8]) {
     let _ = strata_io::sniff_contour_format(data);
 }
 
-/// The `strata-contours/1` JSON reader.
-#[cfg(feature = "json")]
+/// The `strata-contours/1` JSON reader; what it accepts must survive a round trip through the
+/// writer bit for bit.
 pub fn json(data: &[u8]) {
-    let _ = strata_io::parse_contours_json(data, "fuzz");
     let _ = strata_io::sniff_contour_format(data);
+    let Ok(read) = strata_io::parse_contours_json(data, "fuzz") else {
+        return;
+    };
+    let text = strata_io::contours_to_json(&read.stack)
+        .unwrap_or_else(|e| panic!("an accepted stack cannot be written back: {e}"));
+    let again = strata_io::parse_contours_json(text.as_bytes(), "fuzz")
+        .unwrap_or_else(|e| panic!("the writer's output is refused: {e}\n{text}"));
+    assert!(
+        again.stack == read.stack,
+        "the JSON round trip changed the stack:\n{text}"
+    );
+}
+
+/// The whole pipeline: bytes → small stack → reconstruct → every invariant.
+pub fn pipeline(data: &[u8]) {
+    let Some((stack, config)) = strata_tests::decode::stack_from_bytes(data) else {
+        return;
+    };
+    let outcome = strata_tests::case::run(&stack, &config);
+    if outcome.is_failure() {
+        panic!(
+            "{} ({config:?}):\n{}\ninput:\n{}",
+            outcome.class(),
+            outcome.details(),
+            strata_io::contours_to_json(&stack).unwrap_or_default()
+        );
+    }
 }
 
 /// Every target by name, for the replay harness.
 pub fn targets() -> Vec<(&'static str, fn(&[u8]))> {
-    let targets: Vec<(&'static str, fn(&[u8]))> = vec![("rtstruct", rtstruct)];
-    #[cfg(feature = "json")]
-    let targets = {
-        let mut targets = targets;
-        targets.push(("json", json));
-        targets
-    };
-    targets
+    vec![("rtstruct", rtstruct), ("json", json), ("pipeline", pipeline)]
 }

@@ -3,7 +3,7 @@
 //! target until the time is up. A panic ends the run (exit 1) with the offending input saved
 //! under `fuzz/artifacts/<target>/`.
 //!
-//! `cargo run --release --no-default-features [--features json] --bin replay -- SECONDS`
+//! `cargo run --release --no-default-features --bin replay -- SECONDS [TARGET...]`
 
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -80,10 +80,15 @@ fn run_one(target: &str, run: fn(&[u8]), input: &[u8]) -> bool {
     let start = Instant::now();
     let outcome = std::panic::catch_unwind(|| run(input));
     let elapsed = start.elapsed();
-    if outcome.is_err() {
+    if let Err(payload) = outcome {
         let saved = save(target, "crash", input);
+        let message = payload
+            .downcast_ref::<String>()
+            .cloned()
+            .or_else(|| payload.downcast_ref::<&str>().map(|s| (*s).to_owned()))
+            .unwrap_or_default();
         eprintln!(
-            "{target}: PANIC on the input saved as {} ({} bytes)",
+            "{target}: PANIC on the input saved as {} ({} bytes): {message}",
             saved.display(),
             input.len()
         );
@@ -124,8 +129,17 @@ fn main() {
         .and_then(|s| s.parse().ok())
         .unwrap_or(10);
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let targets = strata_fuzz::targets();
-    let budget = Duration::from_secs(seconds) / targets.len() as u32;
+    let chosen: Vec<String> = std::env::args().skip(2).collect();
+    let targets: Vec<(&str, fn(&[u8]))> = strata_fuzz::targets()
+        .into_iter()
+        .filter(|(name, _)| chosen.is_empty() || chosen.iter().any(|c| c == name))
+        .collect();
+    if targets.is_empty() {
+        eprintln!("no such target: {chosen:?}");
+        std::process::exit(2);
+    }
+    strata_tests::case::capture_panics();
+    let budget = Duration::from_secs(seconds) / targets.len().max(1) as u32;
     let mut slow_inputs = 0usize;
     for (target, run) in targets {
         let mut seeds = Vec::new();

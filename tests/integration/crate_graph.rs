@@ -29,8 +29,11 @@ fn allowed() -> BTreeMap<&'static str, BTreeSet<&'static str>> {
     map.insert("strata-cli", cli.clone());
     // Tooling sits on top of everything.
     cli.insert("strata-cli");
-    map.insert("xtask", cli.clone());
     map.insert("strata-tests", cli.clone());
+    // The torture runner and the fuzz targets reuse the test harness (generator, checker,
+    // shrinker).
+    cli.insert("strata-tests");
+    map.insert("xtask", cli.clone());
     map.insert("strata-fuzz", cli);
     map
 }

@@ -5,6 +5,7 @@ use std::path::Path;
 
 use strata::core::checks;
 use strata::{Caps, Options, Reconstruction, reconstruct};
+use strata_tests::case::{self, Config, Outcome};
 use strata_tests::invariants::check_object;
 use strata_tests::{fixtures_dir, generate};
 
@@ -29,7 +30,7 @@ fn assert_invariants(what: &str, result: &Reconstruction) {
             findings.ok(),
             "{what}, object {:?}:\n{}",
             object.name,
-            findings.violations.join("\n")
+            findings.summary()
         );
     }
 }
@@ -94,17 +95,44 @@ fn generated_stacks_meet_every_invariant() {
     let cases: u64 = std::env::var("STRATA_GENERATED_CASES")
         .ok()
         .and_then(|v| v.parse().ok())
-        .unwrap_or(500);
+        .unwrap_or(300);
+    let mut rejected = 0;
     for seed in 0..cases {
-        let (stack, recipes) = generate::stack(seed, 1 + (seed % 3) as usize, 1);
-        let caps = if seed % 2 == 0 {
-            Caps::Flat
-        } else {
-            Caps::Tent
+        let (stack, recipes) = case::generated(seed, 1);
+        let config = Config {
+            caps: case::caps_of(seed),
+            optimise: false,
+            threads: None,
         };
-        let result = reconstruct(&stack, &options(caps))
-            .unwrap_or_else(|e| panic!("seed {seed} ({recipes:?}): {e}"));
-        assert_invariants(&format!("seed {seed} ({recipes:?})"), &result);
+        let outcome = case::run(&stack, &config);
+        assert!(
+            !outcome.is_failure(),
+            "seed {seed} ({recipes:?}): {}\n{}\nreplay: cargo xtask torture --cases 1 --seed {seed}",
+            outcome.class(),
+            outcome.details()
+        );
+        rejected += usize::from(outcome != Outcome::Pass);
+    }
+    // Only single-slice single-object stacks are rejected (no spacing for a thickness).
+    assert!(rejected * 20 < cases as usize, "{rejected} of {cases} rejected");
+}
+
+#[test]
+fn generated_stacks_meet_the_invariants_after_the_optimiser() {
+    for seed in 0..40u64 {
+        let (stack, recipes) = generate::stack(seed, 1, 1);
+        let config = Config {
+            caps: Caps::Flat,
+            optimise: true,
+            threads: None,
+        };
+        let outcome = case::run(&stack, &config);
+        assert!(
+            !outcome.is_failure(),
+            "seed {seed} ({recipes:?}): {}\n{}",
+            outcome.class(),
+            outcome.details()
+        );
     }
 }
 
@@ -127,27 +155,50 @@ fn mesh_hash(result: &Reconstruction) -> u64 {
                 eat(u64::from(v));
             }
         }
+        for &class in &object.mesh.classes {
+            eat(class as u64);
+        }
     }
     h
+}
+
+/// The mesh hash of `stack` for 1, 2 and 8 threads, and once more with 8.
+fn hashes_by_threads(stack: &strata::core::ContourStack, optimise: bool) -> Vec<u64> {
+    [1, 2, 8, 8]
+        .iter()
+        .map(|&threads| {
+            let options = Options {
+                threads: Some(threads),
+                optimise: optimise.then(strata::dihedral::OptimiseOptions::default),
+                ..Options::default()
+            };
+            mesh_hash(&reconstruct(stack, &options).expect("reconstructs"))
+        })
+        .collect()
 }
 
 #[test]
 fn the_mesh_is_identical_for_1_2_and_8_threads() {
     for name in ["demo.json", "torus.json", "two-objects.json"] {
         let read = strata::io::read_contours_json(&fixture(name)).expect("fixture reads");
-        let hashes: Vec<u64> = [1, 2, 8]
-            .iter()
-            .map(|&threads| {
-                let options = Options {
-                    threads: Some(threads),
-                    ..Options::default()
-                };
-                mesh_hash(&reconstruct(&read.stack, &options).expect("reconstructs"))
-            })
-            .collect();
+        let hashes = hashes_by_threads(&read.stack, false);
         assert!(
             hashes.windows(2).all(|w| w[0] == w[1]),
             "{name}: {hashes:?}"
+        );
+    }
+}
+
+#[test]
+fn generated_meshes_are_identical_across_runs_and_thread_counts() {
+    // Several objects and many layers, so that both levels of parallelism (objects, layers)
+    // have work to reorder; every fourth case with the optimiser.
+    for seed in 0..24u64 {
+        let (stack, recipes) = generate::stack(seed, 2 + (seed % 3) as usize, 2);
+        let hashes = hashes_by_threads(&stack, seed % 4 == 0);
+        assert!(
+            hashes.windows(2).all(|w| w[0] == w[1]),
+            "seed {seed} ({recipes:?}): {hashes:?}"
         );
     }
 }

@@ -1,12 +1,15 @@
 //! The design brief's invariants as one checker over a reconstructed object: closed oriented
 //! manifold, positive volume, no zero-area triangles, contour fidelity, per-layer shadow tiling of
-//! the symmetric difference against geo's boolean operations, and the layer volume bounds.
+//! the symmetric difference against geo's boolean operations, the layer volume bounds, and (on
+//! small meshes) no self-intersections.
 //!
 //! The checker looks only at the input, the output mesh and the normalised slices (kept with
-//! `Options::keep_diagnostics`); it shares no code with the pipeline beyond the core mesh checks,
-//! and its area oracle is geo, not the overlay engine.
+//! `Options::keep_diagnostics`); it shares no code with the pipeline beyond the core mesh checks
+//! and the optimiser's exact self-intersection test, and its area oracle is geo, not the overlay
+//! engine.
 
-use std::collections::{HashMap, HashSet};
+use std::collections::{BTreeSet, HashMap, HashSet};
+use std::fmt;
 
 use geo::{Area, BooleanOps, Coord, LineString, MultiPolygon, Polygon};
 use strata::ObjectReconstruction;
@@ -44,11 +47,106 @@ fn extent(slices: [&NormalisedSlice; 2]) -> f64 {
     (hi - lo).max_element().max(0.0)
 }
 
+/// Which invariant a violation breaks: the class a failing case belongs to (the shrinker keeps
+/// it while it reduces the case).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum ViolationKind {
+    /// An edge without exactly two consistently oriented triangles.
+    NotWatertight,
+    /// A triangle of zero area.
+    ZeroAreaTriangle,
+    /// The enclosed volume is zero or negative.
+    NonPositiveVolume,
+    /// A vertex no triangle uses.
+    UnusedVertex,
+    /// The result carries no diagnostics (a harness error, not a pipeline bug).
+    NoDiagnostics,
+    /// A vertex where separate fans meet.
+    NonManifoldVertex,
+    /// An input contour vertex or edge missing from the mesh.
+    ContourFidelity,
+    /// A layer's roof shadows do not tile the symmetric difference of its slices.
+    ShadowTiling,
+    /// A layer's volume lies outside its intersection and union bounds.
+    LayerVolume,
+    /// Two triangles meet other than in a shared vertex or edge.
+    SelfIntersection,
+}
+
+impl ViolationKind {
+    /// A short kebab-case name, for file names and summaries.
+    pub fn name(self) -> &'static str {
+        match self {
+            ViolationKind::NotWatertight => "not-watertight",
+            ViolationKind::ZeroAreaTriangle => "zero-area-triangle",
+            ViolationKind::NonPositiveVolume => "non-positive-volume",
+            ViolationKind::UnusedVertex => "unused-vertex",
+            ViolationKind::NoDiagnostics => "no-diagnostics",
+            ViolationKind::NonManifoldVertex => "non-manifold-vertex",
+            ViolationKind::ContourFidelity => "contour-fidelity",
+            ViolationKind::ShadowTiling => "shadow-tiling",
+            ViolationKind::LayerVolume => "layer-volume",
+            ViolationKind::SelfIntersection => "self-intersection",
+        }
+    }
+}
+
+/// One broken invariant.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Violation {
+    /// Which invariant.
+    pub kind: ViolationKind,
+    /// What exactly, in one line.
+    pub detail: String,
+}
+
+impl fmt::Display for Violation {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}: {}", self.kind.name(), self.detail)
+    }
+}
+
+/// Which invariants to check. The default checks all of them on an unoptimised mesh.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct CheckOptions {
+    /// Compare the roof shadows of every layer with geo's symmetric difference. Only holds
+    /// before the optimiser: its Steiner points move roof triangles across layers.
+    pub shadow_tiling: bool,
+    /// Run the exact self-intersection test on meshes of at most this many triangles (it is
+    /// the slowest check; 0 turns it off).
+    pub self_intersections_up_to: usize,
+}
+
+impl CheckOptions {
+    /// Every check of an unoptimised mesh.
+    pub fn plain() -> Self {
+        CheckOptions {
+            shadow_tiling: true,
+            self_intersections_up_to: 4000,
+        }
+    }
+
+    /// The checks that still apply after the dihedral optimiser (closed, manifold, oriented,
+    /// positive volume, contour fidelity since contour edges are locked, no self-intersections).
+    pub fn optimised() -> Self {
+        CheckOptions {
+            shadow_tiling: false,
+            ..CheckOptions::plain()
+        }
+    }
+}
+
+impl Default for CheckOptions {
+    fn default() -> Self {
+        CheckOptions::plain()
+    }
+}
+
 /// What the checker measured, beside the violations.
 #[derive(Debug, Clone, Default)]
 pub struct Findings {
     /// Broken invariants, one line each.
-    pub violations: Vec<String>,
+    pub violations: Vec<Violation>,
     /// Layers whose roof-internal minimum dihedral is below α/8 (Theorem 3), reported not failed.
     pub theorem3_misses: Vec<String>,
     /// The mesh check.
@@ -60,6 +158,29 @@ impl Findings {
     pub fn ok(&self) -> bool {
         self.violations.is_empty()
     }
+
+    /// The kinds of the broken invariants, sorted.
+    pub fn kinds(&self) -> BTreeSet<ViolationKind> {
+        self.violations.iter().map(|v| v.kind).collect()
+    }
+
+    /// Every violation, one a line.
+    pub fn summary(&self) -> String {
+        self.violations
+            .iter()
+            .map(ToString::to_string)
+            .collect::<Vec<_>>()
+            .join("\n")
+    }
+}
+
+/// Collects violations of one object.
+struct Report(Vec<Violation>);
+
+impl Report {
+    fn push(&mut self, kind: ViolationKind, detail: String) {
+        self.0.push(Violation { kind, detail });
+    }
 }
 
 fn key(p: DVec2, z: f64) -> (u64, u64, u64) {
@@ -70,49 +191,89 @@ fn key(p: DVec2, z: f64) -> (u64, u64, u64) {
     )
 }
 
-/// Checks every invariant on one reconstructed object (which must carry diagnostics).
+/// Checks every invariant on one reconstructed (unoptimised) object, which must carry
+/// diagnostics.
 pub fn check_object(result: &ObjectReconstruction) -> Findings {
+    check_object_with(result, &CheckOptions::plain())
+}
+
+/// Checks the invariants `options` selects on one reconstructed object, which must carry
+/// diagnostics.
+pub fn check_object_with(result: &ObjectReconstruction, options: &CheckOptions) -> Findings {
+    use ViolationKind as K;
     let mut f = Findings::default();
     let mesh = &result.mesh;
     let check = checks::check_mesh(mesh);
-    let v = &mut f.violations;
+    let mut v = Report(Vec::new());
     if !check.is_watertight() {
-        v.push(format!("not watertight: {:?}", check.edges));
+        v.push(K::NotWatertight, format!("{:?}", check.edges));
     }
     if check.degenerate_triangles > 0 {
-        v.push(format!(
-            "{} zero-area triangles",
-            check.degenerate_triangles
-        ));
+        v.push(
+            K::ZeroAreaTriangle,
+            format!("{} zero-area triangles", check.degenerate_triangles),
+        );
     }
     if check.volume <= 0.0 {
-        v.push(format!("volume {} is not positive", check.volume));
+        v.push(
+            K::NonPositiveVolume,
+            format!("volume {} is not positive", check.volume),
+        );
     }
     if check.unused_vertices > 0 {
-        v.push(format!("{} unused vertices", check.unused_vertices));
+        v.push(
+            K::UnusedVertex,
+            format!("{} unused vertices", check.unused_vertices),
+        );
+    }
+    if check.non_manifold_vertices > 0 {
+        v.push(
+            K::NonManifoldVertex,
+            format!("{} non-manifold vertices", check.non_manifold_vertices),
+        );
+    }
+    if options.self_intersections_up_to > 0
+        && mesh.triangle_count() <= options.self_intersections_up_to
+        && check.is_watertight()
+    {
+        let pairs = strata::dihedral::self_intersections(&welded(mesh));
+        if let Some(first) = pairs.first() {
+            v.push(
+                K::SelfIntersection,
+                format!(
+                    "{} pairs of triangles meet improperly, first {first:?}: {:?} and {:?}",
+                    pairs.len(),
+                    mesh.corners(first[0] as usize),
+                    mesh.corners(first[1] as usize)
+                ),
+            );
+        }
     }
     let Some(diag) = &result.diagnostics else {
-        v.push("no diagnostics kept: run with keep_diagnostics".into());
+        v.push(
+            K::NoDiagnostics,
+            "no diagnostics kept: run with keep_diagnostics".into(),
+        );
+        f.violations = v.0;
         f.check = Some(check);
         return f;
     };
-    if check.non_manifold_vertices > 0 {
-        v.push(format!(
-            "{} non-manifold vertices",
-            check.non_manifold_vertices
-        ));
-    }
-    contour_fidelity(mesh, &diag.slices, &diag.splits, v);
-    for k in 0..diag.slices.len().saturating_sub(1) {
-        shadow_tiling(mesh, &diag.slices[k], &diag.slices[k + 1], k, v);
+    contour_fidelity(mesh, &diag.slices, &diag.splits, &mut v);
+    if options.shadow_tiling {
+        for k in 0..diag.slices.len().saturating_sub(1) {
+            shadow_tiling(mesh, &diag.slices[k], &diag.slices[k + 1], k, &mut v);
+        }
     }
     for layer in &result.report.layers {
         let slack = 1e-9 * layer.volume_max.abs().max(1e-300);
         if layer.volume < layer.volume_min - slack || layer.volume > layer.volume_max + slack {
-            v.push(format!(
-                "layer {}: volume {} outside [{}, {}]",
-                layer.index, layer.volume, layer.volume_min, layer.volume_max
-            ));
+            v.push(
+                K::LayerVolume,
+                format!(
+                    "layer {}: volume {} outside [{}, {}]",
+                    layer.index, layer.volume, layer.volume_min, layer.volume_max
+                ),
+            );
         }
         if let (Some(min), Some(bound)) = (layer.roof_min_dihedral, layer.alpha_over_8)
             && min < bound
@@ -123,8 +284,35 @@ pub fn check_object(result: &ObjectReconstruction) -> Findings {
             ));
         }
     }
+    f.violations = v.0;
     f.check = Some(check);
     f
+}
+
+/// A copy of `mesh` with the vertices at one exact position merged: where the input touches
+/// itself, the pipeline keeps one vertex copy per sheet at the same position, and two sheets
+/// that meet there meet in a shared vertex, not improperly.
+fn welded(mesh: &TriMesh) -> TriMesh {
+    let mut first: HashMap<(u64, u64, u64), u32> = HashMap::new();
+    let canonical: Vec<u32> = mesh
+        .positions
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            *first
+                .entry(key(DVec2::new(p.x, p.y), p.z))
+                .or_insert(i as u32)
+        })
+        .collect();
+    TriMesh {
+        positions: mesh.positions.clone(),
+        triangles: mesh
+            .triangles
+            .iter()
+            .map(|t| t.map(|v| canonical[v as usize]))
+            .collect(),
+        classes: mesh.classes.clone(),
+    }
 }
 
 /// Every normalised vertex is a mesh vertex at its slice's z, and every contour segment is a
@@ -133,7 +321,7 @@ fn contour_fidelity(
     mesh: &TriMesh,
     slices: &[NormalisedSlice],
     splits: &[Vec<SplitPoint>],
-    v: &mut Vec<String>,
+    v: &mut Report,
 ) {
     // Where the input touches itself a position has several vertex copies (one per sheet).
     let mut index: HashMap<(u64, u64, u64), Vec<u32>> = HashMap::new();
@@ -181,7 +369,7 @@ fn contour_fidelity(
                                 ys.iter().any(|&y| edges.contains(&[x.min(y), x.max(y)]))
                             });
                             if !joined {
-                                v.push(format!(
+                                v.push(ViolationKind::ContourFidelity, format!(
                                     "slice {s} ring {r} segment {i}: contour piece {} – {} is not a mesh edge",
                                     w[0], w[1]
                                 ));
@@ -189,7 +377,7 @@ fn contour_fidelity(
                             }
                         }
                         _ => {
-                            v.push(format!(
+                            v.push(ViolationKind::ContourFidelity, format!(
                                 "slice {s} ring {r} segment {i}: contour point {} or {} is not a mesh vertex at z = {}",
                                 w[0], w[1], slice.z
                             ));
@@ -221,7 +409,7 @@ fn shadow_tiling(
     lower: &NormalisedSlice,
     upper: &NormalisedSlice,
     k: usize,
-    v: &mut Vec<String>,
+    v: &mut Report,
 ) {
     let (mut up, mut down) = (0.0, 0.0);
     for t in 0..mesh.triangle_count() {
@@ -257,7 +445,7 @@ fn shadow_tiling(
         + ORACLE_GRID_STEPS * oracle_step * (perimeter(lower) + perimeter(upper));
     for (what, got, want) in [("falling", up, falling), ("rising", down, rising)] {
         if (got - want).abs() > slack {
-            v.push(format!(
+            v.push(ViolationKind::ShadowTiling, format!(
                 "layer {k}: {what} roof shadows cover {got}, geo says {want} (difference {:e} of the slice area)",
                 (got - want).abs() / scale
             ));

@@ -1,8 +1,14 @@
-//! Helpers shared by Strata's workspace integration tests: where the repository is, and the
-//! fixtures it ships.
+//! Helpers shared by Strata's workspace integration tests and its torture suite: where the
+//! repository is and the fixtures it ships, a seeded generator of hard stacks ([`generate`]),
+//! the brief's invariants as a checker ([`invariants`]), one case run under a deadline and
+//! classed ([`case`]), a shrinker for failing stacks ([`shrink`]), and a deterministic decoder
+//! of arbitrary bytes into small stacks for the fuzzer ([`decode`]).
 
+pub mod case;
+pub mod decode;
 pub mod generate;
 pub mod invariants;
+pub mod shrink;
 
 use std::path::PathBuf;
 
@@ -17,4 +23,9 @@ pub fn repo_root() -> PathBuf {
 /// The `fixtures/` directory.
 pub fn fixtures_dir() -> PathBuf {
     repo_root().join("fixtures")
+}
+
+/// The `fixtures/regressions/` directory: minimal stacks that once broke an invariant.
+pub fn regressions_dir() -> PathBuf {
+    fixtures_dir().join("regressions")
 }

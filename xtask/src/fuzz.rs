@@ -1,5 +1,10 @@
-//! `cargo xtask fuzz --seconds T [--engine auto|libfuzzer|replay] [--json]`: runs the reader
-//! fuzz targets in `fuzz/` for a bounded time.
+//! `cargo xtask fuzz --seconds T [--engine auto|libfuzzer|replay] [--target NAME]...`: runs the
+//! fuzz targets in `fuzz/` for a bounded time, shared equally between them.
+//!
+//! Targets: `rtstruct` (the DICOM RTSTRUCT reader), `json` (the strata-contours/1 reader and its
+//! round trip through the writer), `pipeline` (bytes decoded into a small valid stack by
+//! `strata_tests::decode`, reconstructed, every invariant checked; a broken invariant is a
+//! crash). `--target` picks some of them (default: all).
 //!
 //! Engines:
 //! - `libfuzzer`: `cargo fuzz run TARGET` per target, with `RUSTC_BOOTSTRAP=1` so that the
@@ -11,14 +16,15 @@
 //!   fixed-seed random and mutated bytes. Runs anywhere.
 //! - `auto` (default): `libfuzzer` when `cargo fuzz` is installed, else `replay`.
 //!
-//! `--json` adds the JSON reader's target (the `json` feature of strata-fuzz, which needs
-//! `strata_io::parse_contours_json`).
+//! A crash found becomes a regression: its input goes to `fuzz/regressions/TARGET/`, named after
+//! what it exposed (and, for `pipeline`, its decoded stack to `fixtures/regressions/` with a
+//! test). `--json` is accepted for old scripts; the JSON target always runs now.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-/// Targets that always run; `json` joins them with `--json`.
-const TARGETS: [&str; 1] = ["rtstruct"];
+/// Every target, in the order they run.
+const TARGETS: [&str; 3] = ["rtstruct", "json", "pipeline"];
 /// libFuzzer's limit per input before it reports a timeout, in seconds.
 const PER_INPUT_TIMEOUT_SECONDS: u32 = 10;
 /// libFuzzer's memory limit; a reader that needs more on a small input has a bug.
@@ -35,7 +41,7 @@ enum Engine {
 pub fn run(args: &[String]) -> i32 {
     let mut seconds: u64 = 60;
     let mut engine = Engine::Auto;
-    let mut json = false;
+    let mut chosen: Vec<&str> = Vec::new();
     let mut args = args.iter();
     while let Some(arg) = args.next() {
         match arg.as_str() {
@@ -51,7 +57,14 @@ pub fn run(args: &[String]) -> i32 {
                     _ => return usage("--engine is auto, libfuzzer or replay"),
                 }
             }
-            "--json" => json = true,
+            "--json" => {}
+            "--target" => {
+                let name = args.next().map(String::as_str);
+                match TARGETS.iter().find(|t| Some(**t) == name) {
+                    Some(target) => chosen.push(target),
+                    None => return usage(&format!("--target is one of {TARGETS:?}")),
+                }
+            }
             other => return usage(&format!("unknown argument {other:?}")),
         }
     }
@@ -66,19 +79,20 @@ pub fn run(args: &[String]) -> i32 {
             Engine::Replay
         };
     }
-    let mut targets: Vec<&str> = TARGETS.to_vec();
-    if json {
-        targets.push("json");
-    }
+    let targets: Vec<&str> = if chosen.is_empty() {
+        TARGETS.to_vec()
+    } else {
+        chosen
+    };
     match engine {
-        Engine::LibFuzzer => run_libfuzzer(&fuzz_dir, &targets, seconds, json),
-        _ => run_replay(&fuzz_dir, seconds, json),
+        Engine::LibFuzzer => run_libfuzzer(&fuzz_dir, &targets, seconds),
+        _ => run_replay(&fuzz_dir, &targets, seconds),
     }
 }
 
 fn usage(problem: &str) -> i32 {
     eprintln!(
-        "error: {problem}\nusage: cargo xtask fuzz [--seconds T] [--engine auto|libfuzzer|replay] [--json]"
+        "error: {problem}\nusage: cargo xtask fuzz [--seconds T] [--engine auto|libfuzzer|replay] [--target rtstruct|json|pipeline]..."
     );
     2
 }
@@ -97,7 +111,7 @@ fn cargo_fuzz_installed() -> bool {
         .is_ok_and(|o| o.status.success())
 }
 
-fn run_libfuzzer(fuzz_dir: &Path, targets: &[&str], seconds: u64, json: bool) -> i32 {
+fn run_libfuzzer(fuzz_dir: &Path, targets: &[&str], seconds: u64) -> i32 {
     let per_target = (seconds / targets.len() as u64).max(1);
     for target in targets {
         let corpus = fuzz_dir.join("corpus").join(target);
@@ -110,9 +124,6 @@ fn run_libfuzzer(fuzz_dir: &Path, targets: &[&str], seconds: u64, json: bool) ->
             .current_dir(fuzz_dir.parent().unwrap_or(fuzz_dir))
             .env("RUSTC_BOOTSTRAP", "1")
             .args(["fuzz", "run", target]);
-        if json {
-            command.args(["--features", "json"]);
-        }
         command.arg(&corpus);
         for extra in ["seeds", "regressions"] {
             let dir = fuzz_dir.join(extra).join(target);
@@ -145,17 +156,15 @@ fn run_libfuzzer(fuzz_dir: &Path, targets: &[&str], seconds: u64, json: bool) ->
     0
 }
 
-fn run_replay(fuzz_dir: &Path, seconds: u64, json: bool) -> i32 {
+fn run_replay(fuzz_dir: &Path, targets: &[&str], seconds: u64) -> i32 {
     let manifest = fuzz_dir.join("Cargo.toml");
     let mut command = Command::new("cargo");
     command
         .args(["run", "--release", "--manifest-path"])
         .arg(&manifest)
         .args(["--no-default-features", "--bin", "replay"]);
-    if json {
-        command.args(["--features", "json"]);
-    }
     command.args(["--", &seconds.to_string()]);
+    command.args(targets);
     match command.status() {
         Ok(status) if status.success() => 0,
         Ok(_) => 1,

@@ -2,6 +2,7 @@
 
 mod fixtures;
 mod fuzz;
+mod torture;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -31,6 +32,10 @@ fn main() -> ExitCode {
                 code => ExitCode::from(u8::try_from(code).unwrap_or(1)),
             }
         }
+        ["torture", rest @ ..] => {
+            let rest: Vec<String> = rest.iter().map(|s| s.to_string()).collect();
+            ExitCode::from(u8::try_from(torture::run(&rest)).unwrap_or(1))
+        }
         ["fixtures", "--check"] => {
             let stale = fixtures::stale(&fixtures_dir());
             if stale.is_empty() {
@@ -59,6 +64,6 @@ fn fixtures_dir() -> PathBuf {
 
 fn print_help() {
     println!(
-        "cargo xtask <task>\n\ntasks:\n  help                this list\n  fixtures            regenerate fixtures/*.json and fixtures/bad/ from xtask/src/fixtures.rs\n  fixtures --check    fail if the committed fixtures differ from what the generator makes\n  fuzz --seconds T    run the reader fuzz targets [--engine auto|libfuzzer|replay] [--json]"
+        "cargo xtask <task>\n\ntasks:\n  help                this list\n  fixtures            regenerate fixtures/*.json and fixtures/bad/ from xtask/src/fixtures.rs\n  fixtures --check    fail if the committed fixtures differ from what the generator makes\n  fuzz --seconds T    run the fuzz targets (readers, whole pipeline) [--engine auto|libfuzzer|replay] [--target NAME]\n  torture --cases N --seed S [--size K] [--optimise] [--jobs J] [--timeout SECS] [--out DIR] [--no-shrink]\n                      the whole pipeline on generated hard stacks, failures shrunk\n  torture --replay FILE [--caps flat|tent] [--optimise]\n                      replay one stack (a shrunk failure)"
     );
 }

@@ -1,0 +1,119 @@
+//! Minimal stacks that once broke an invariant, kept so that they never do again:
+//! `fixtures/regressions/*.json` (shrunk by `cargo xtask torture`, named after what they
+//! expose) and the fuzzers' `fuzz/regressions/{json,pipeline}/` inputs.
+//!
+//! Every fixture runs under flat and tent caps, with and without the optimiser, and must pass.
+//! A fixture of a bug that is still open is listed in [`OPEN`] and has its own `#[ignore]`d
+//! test naming the issue; when the bug is fixed, drop it from the list and the `#[ignore]`.
+
+use std::path::{Path, PathBuf};
+
+use strata::Caps;
+use strata_tests::case::{self, Config, Outcome};
+use strata_tests::{regressions_dir, repo_root};
+
+/// Fixtures of bugs not fixed yet (each has an ignored test below).
+const OPEN: &[&str] = &[];
+
+fn files_in(dir: &Path, extension: Option<&str>) -> Vec<PathBuf> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .map(|entries| {
+            entries
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| p.is_file())
+                .filter(|p| extension.is_none_or(|x| p.extension().is_some_and(|e| e == x)))
+                .collect()
+        })
+        .unwrap_or_default();
+    files.sort();
+    files
+}
+
+fn configs() -> Vec<Config> {
+    let mut out = Vec::new();
+    for caps in [Caps::Flat, Caps::Tent] {
+        for optimise in [false, true] {
+            out.push(Config {
+                caps,
+                optimise,
+                threads: None,
+            });
+        }
+    }
+    out
+}
+
+/// The failures of one regression fixture, one line each (empty when it passes everywhere).
+fn failures_of(name: &str) -> Vec<String> {
+    let path = regressions_dir().join(name);
+    let stack = strata::io::read_contours_json(&path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        .stack;
+    configs()
+        .into_iter()
+        .filter_map(|config| {
+            let outcome = case::run(&stack, &config);
+            outcome.is_failure().then(|| {
+                format!(
+                    "{name} ({config:?}): {}\n{}",
+                    outcome.class(),
+                    outcome.details()
+                )
+            })
+        })
+        .collect()
+}
+
+fn assert_passes(name: &str) {
+    let failures = failures_of(name);
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn fixed_regressions_stay_fixed() {
+    for path in files_in(&regressions_dir(), Some("json")) {
+        let name = path
+            .file_name()
+            .and_then(|n| n.to_str())
+            .unwrap_or_default()
+            .to_owned();
+        if !OPEN.contains(&name.as_str()) {
+            assert_passes(&name);
+        }
+    }
+}
+
+#[test]
+fn open_regressions_each_have_a_fixture() {
+    for name in OPEN {
+        assert!(regressions_dir().join(name).is_file(), "{name}");
+    }
+}
+
+#[test]
+fn fuzz_regressions_replay_cleanly() {
+    let fuzz = repo_root().join("fuzz").join("regressions");
+    for path in files_in(&fuzz.join("pipeline"), None) {
+        let bytes = std::fs::read(&path).expect("readable regression");
+        if let Some((stack, config)) = strata_tests::decode::stack_from_bytes(&bytes) {
+            let outcome = case::run(&stack, &config);
+            assert!(
+                !outcome.is_failure(),
+                "{}: {}\n{}",
+                path.display(),
+                outcome.class(),
+                outcome.details()
+            );
+            assert_ne!(outcome, Outcome::Hang);
+        }
+    }
+    for path in files_in(&fuzz.join("json"), None) {
+        let bytes = std::fs::read(&path).expect("readable regression");
+        if let Ok(read) = strata::io::parse_contours_json(&bytes, "regression") {
+            let text = strata::io::contours_to_json(&read.stack).expect("writable");
+            let again = strata::io::parse_contours_json(text.as_bytes(), "regression")
+                .expect("the writer's output reads back");
+            assert_eq!(again.stack, read.stack, "{}", path.display());
+        }
+    }
+}
