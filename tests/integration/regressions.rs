@@ -3,17 +3,16 @@
 //! expose) and the fuzzers' `fuzz/regressions/{json,pipeline}/` inputs.
 //!
 //! Every fixture runs under flat and tent caps, with and without the optimiser, and must pass.
-//! A fixture of a bug that is still open is listed in [`OPEN`] and has its own `#[ignore]`d
-//! test naming the issue; when the bug is fixed, drop it from the list and the `#[ignore]`.
+//! A fixture of a bug that is still open is listed in `strata_tests::known::OPEN_BUGS` and has
+//! its own `#[ignore]`d test naming the issue; when the bug is fixed, drop it from the list and
+//! the `#[ignore]`.
 
 use std::path::{Path, PathBuf};
 
 use strata::Caps;
 use strata_tests::case::{self, Config, Outcome};
+use strata_tests::known::OPEN_BUGS;
 use strata_tests::{regressions_dir, repo_root};
-
-/// Fixtures of bugs not fixed yet (each has an ignored test below).
-const OPEN: &[&str] = &[];
 
 fn files_in(dir: &Path, extension: Option<&str>) -> Vec<PathBuf> {
     let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
@@ -77,7 +76,7 @@ fn fixed_regressions_stay_fixed() {
             .and_then(|n| n.to_str())
             .unwrap_or_default()
             .to_owned();
-        if !OPEN.contains(&name.as_str()) {
+        if !OPEN_BUGS.iter().any(|bug| bug.fixture == name) {
             assert_passes(&name);
         }
     }
@@ -85,8 +84,14 @@ fn fixed_regressions_stay_fixed() {
 
 #[test]
 fn open_regressions_each_have_a_fixture() {
-    for name in OPEN {
-        assert!(regressions_dir().join(name).is_file(), "{name}");
+    for bug in OPEN_BUGS {
+        assert!(regressions_dir().join(bug.fixture).is_file(), "{bug:?}");
+        // The fixture still shows the failure it is kept for (else the bug is fixed: close it).
+        let failures = failures_of(bug.fixture);
+        assert!(
+            failures.iter().any(|f| f.contains(bug.class)),
+            "{bug:?} no longer fails that way: {failures:?}"
+        );
     }
 }
 

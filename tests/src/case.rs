@@ -174,7 +174,11 @@ impl Outcome {
 fn without_numbers(text: &str) -> String {
     let mut out = String::new();
     for c in text.chars() {
-        if c.is_ascii_digit() || (c == '.' && out.ends_with('N')) {
+        let in_number = out.ends_with('N');
+        if c.is_ascii_digit() || (in_number && matches!(c, '.' | 'e')) {
+            if out.ends_with('-') {
+                out.pop();
+            }
             if !out.ends_with('N') {
                 out.push('N');
             }
@@ -218,7 +222,7 @@ fn error_outcome(error: ReconstructError) -> Outcome {
         other => without_numbers(&other.to_string()),
     };
     Outcome::Error {
-        class: class.chars().take(80).collect(),
+        class: class.chars().take(100).collect(),
         message,
     }
 }
@@ -339,8 +343,8 @@ mod tests {
     #[test]
     fn numbers_are_stripped_from_classes() {
         assert_eq!(
-            without_numbers("region falling 12: 3.5 units at 7"),
-            "region falling N: N units at N"
+            without_numbers("region falling 12: 3.5 units at [-7, 1e-3]"),
+            "region falling N: N units at [N, N]"
         );
     }
 

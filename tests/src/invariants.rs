@@ -14,7 +14,7 @@ use std::fmt;
 use geo::{Area, BooleanOps, Coord, LineString, MultiPolygon, Polygon};
 use strata::ObjectReconstruction;
 use strata::core::checks::{self, MeshCheck};
-use strata::core::{DVec2, NormalisedSlice, SplitPoint, TriMesh};
+use strata::core::{ColouredPolygon, DVec2, LayerOverlay, NormalisedSlice, SplitPoint, TriMesh};
 
 /// Relative tolerance of area comparisons (against the larger slice area of the layer).
 pub const AREA_TOLERANCE: f64 = 1e-9;
@@ -204,6 +204,23 @@ pub fn check_object_with(result: &ObjectReconstruction, options: &CheckOptions) 
     let mut f = Findings::default();
     let mesh = &result.mesh;
     let check = checks::check_mesh(mesh);
+    // An object whose every slice is empty (valid input: slices may have no rings) has nothing
+    // to enclose; its mesh must be empty, and that is all there is to check.
+    if let Some(diag) = &result.diagnostics
+        && diag.slices.iter().all(|s| s.rings.is_empty())
+    {
+        if mesh.triangle_count() > 0 {
+            f.violations.push(Violation {
+                kind: K::NonPositiveVolume,
+                detail: format!(
+                    "every slice is empty, yet the mesh has {} triangles",
+                    mesh.triangle_count()
+                ),
+            });
+        }
+        f.check = Some(check);
+        return f;
+    }
     let mut v = Report(Vec::new());
     if !check.is_watertight() {
         v.push(K::NotWatertight, format!("{:?}", check.edges));
@@ -261,7 +278,13 @@ pub fn check_object_with(result: &ObjectReconstruction, options: &CheckOptions) 
     contour_fidelity(mesh, &diag.slices, &diag.splits, &mut v);
     if options.shadow_tiling {
         for k in 0..diag.slices.len().saturating_sub(1) {
-            shadow_tiling(mesh, &diag.slices[k], &diag.slices[k + 1], k, &mut v);
+            shadow_tiling(
+                mesh,
+                [&diag.slices[k], &diag.slices[k + 1]],
+                &diag.layers[k],
+                k,
+                &mut v,
+            );
         }
     }
     for layer in &result.report.layers {
@@ -406,8 +429,8 @@ pub fn slice_region(slice: &NormalisedSlice) -> MultiPolygon<f64> {
 /// `upper \ lower` (facing down), by area against geo's boolean operations.
 fn shadow_tiling(
     mesh: &TriMesh,
-    lower: &NormalisedSlice,
-    upper: &NormalisedSlice,
+    [lower, upper]: [&NormalisedSlice; 2],
+    layer: &LayerOverlay,
     k: usize,
     v: &mut Report,
 ) {
@@ -443,10 +466,25 @@ fn shadow_tiling(
     let oracle_step = extent([lower, upper]) * 2f64.powi(-31);
     let slack = AREA_TOLERANCE * scale
         + ORACLE_GRID_STEPS * oracle_step * (perimeter(lower) + perimeter(upper));
-    for (what, got, want) in [("falling", up, falling), ("rising", down, rising)] {
+    let overlay_area = |regions: &[ColouredPolygon]| regions.iter().map(|r| r.area()).sum::<f64>();
+    let overlay = [
+        overlay_area(&layer.falling),
+        overlay_area(&layer.rising),
+    ];
+    for ((what, got, want), from_overlay) in [("falling", up, falling), ("rising", down, rising)]
+        .into_iter()
+        .zip(overlay)
+    {
         if (got - want).abs() > slack {
+            // Which stage: when the overlay's own regions already differ from geo, the overlay
+            // is at fault; when they agree and the roof does not, triangulation or lifting is.
+            let blame = if (from_overlay - want).abs() > slack {
+                "the overlay's regions differ from geo"
+            } else {
+                "the overlay's regions agree with geo, the roof does not"
+            };
             v.push(ViolationKind::ShadowTiling, format!(
-                "layer {k}: {what} roof shadows cover {got}, geo says {want} (difference {:e} of the slice area)",
+                "layer {k}: {what} roof shadows cover {got}, geo says {want}, the overlay's regions {from_overlay} (difference {:e} of the slice area; {blame})",
                 (got - want).abs() / scale
             ));
         }

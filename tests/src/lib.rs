@@ -8,6 +8,7 @@ pub mod case;
 pub mod decode;
 pub mod generate;
 pub mod invariants;
+pub mod known;
 pub mod shrink;
 
 use std::path::PathBuf;

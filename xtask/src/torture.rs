@@ -203,8 +203,8 @@ fn torture(args: &Args) -> i32 {
     let failures: Mutex<Vec<Failure>> = Mutex::new(Vec::new());
     let slowest: Mutex<(f64, u64)> = Mutex::new((0.0, 0));
     let started = Instant::now();
+    let finished = AtomicBool::new(false);
     std::thread::scope(|scope| {
-        let finished = AtomicBool::new(false);
         scope.spawn(|| report_progress(&progress, &finished, args.cases, started));
         pool.install(|| {
             (0..args.cases).into_par_iter().for_each(|i| {
@@ -282,8 +282,11 @@ fn torture(args: &Args) -> i32 {
         seeds.sort_unstable();
         seeds.dedup();
         let shown: Vec<String> = seeds.iter().take(8).map(u64::to_string).collect();
+        let known = strata_tests::known::known(&list[0].outcome)
+            .map(|bug| format!(" [open bug, fixtures/regressions/{}]", bug.fixture))
+            .unwrap_or_default();
         println!(
-            "  {:>6} × {class}  (seeds {}{})",
+            "  {:>6} × {class}{known}  (seeds {}{})",
             seeds.len(),
             shown.join(", "),
             if seeds.len() > 8 { ", …" } else { "" }
