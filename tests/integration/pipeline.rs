@@ -154,32 +154,6 @@ fn generated_stacks_meet_the_invariants_after_the_optimiser() {
     report_known(40, &known);
 }
 
-fn mesh_hash(result: &Reconstruction) -> u64 {
-    // FNV-1a over every coordinate's bits and every index: equal hashes mean identical meshes.
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    let mut eat = |x: u64| {
-        for b in x.to_le_bytes() {
-            h = (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3);
-        }
-    };
-    for object in &result.objects {
-        for p in &object.mesh.positions {
-            eat(p.x.to_bits());
-            eat(p.y.to_bits());
-            eat(p.z.to_bits());
-        }
-        for t in &object.mesh.triangles {
-            for &v in t {
-                eat(u64::from(v));
-            }
-        }
-        for &class in &object.mesh.classes {
-            eat(class as u64);
-        }
-    }
-    h
-}
-
 /// The mesh hash of `stack` for 1, 2 and 8 threads, and once more with 8.
 fn hashes_by_threads(stack: &strata::core::ContourStack, optimise: bool) -> Vec<u64> {
     [1, 2, 8, 8]
@@ -190,14 +164,8 @@ fn hashes_by_threads(stack: &strata::core::ContourStack, optimise: bool) -> Vec<
                 optimise: optimise.then(strata::dihedral::OptimiseOptions::default),
                 ..Options::default()
             };
-            // An error must be deterministic too: hash its message instead.
-            match reconstruct(stack, &options) {
-                Ok(result) => mesh_hash(&result),
-                Err(error) => error
-                    .to_string()
-                    .bytes()
-                    .fold(1, |h: u64, b| h.wrapping_mul(31).wrapping_add(u64::from(b))),
-            }
+            // An error must be deterministic too: its message is fingerprinted then.
+            case::fingerprint(&reconstruct(stack, &options))
         })
         .collect()
 }
@@ -220,10 +188,21 @@ fn generated_meshes_are_identical_across_runs_and_thread_counts() {
     // have work to reorder; every fourth case with the optimiser.
     for seed in 0..24u64 {
         let (stack, recipes) = generate::stack(seed, 2 + (seed % 3) as usize, 2);
-        let hashes = hashes_by_threads(&stack, seed % 4 == 0);
-        assert!(
-            hashes.windows(2).all(|w| w[0] == w[1]),
-            "seed {seed} ({recipes:?}): {hashes:?}"
-        );
+        let optimise = seed % 4 == 0;
+        let hashes = hashes_by_threads(&stack, optimise);
+        if hashes.windows(2).any(|w| w[0] != w[1]) {
+            let dir = strata_tests::repo_root().join("target").join("torture");
+            let file = dir.join(format!("thread-count-dependent-seed-{seed}.json"));
+            let _ = std::fs::create_dir_all(&dir);
+            let _ = std::fs::write(
+                &file,
+                strata::io::contours_to_json(&stack).unwrap_or_default(),
+            );
+            panic!(
+                "seed {seed} ({recipes:?}): mesh hashes for 1, 2, 8, 8 threads {hashes:?}\nreplay: cargo xtask torture --replay {} --determinism{}",
+                file.display(),
+                if optimise { " --optimise" } else { "" }
+            );
+        }
     }
 }

@@ -84,13 +84,18 @@ fn fixed_regressions_stay_fixed() {
 
 #[test]
 fn open_regressions_each_have_a_fixture() {
-    for bug in OPEN_BUGS {
-        assert!(regressions_dir().join(bug.fixture).is_file(), "{bug:?}");
-        // The fixture still shows the failure it is kept for (else the bug is fixed: close it).
-        let failures = failures_of(bug.fixture);
+    let mut fixtures: Vec<&str> = OPEN_BUGS.iter().map(|bug| bug.fixture).collect();
+    fixtures.dedup();
+    for fixture in fixtures {
+        assert!(regressions_dir().join(fixture).is_file(), "{fixture}");
+        // The fixture still shows a failure it is kept for (else the bug is fixed: close it).
+        let failures = failures_of(fixture);
         assert!(
-            failures.iter().any(|f| f.contains(bug.class)),
-            "{bug:?} no longer fails that way: {failures:?}"
+            OPEN_BUGS
+                .iter()
+                .filter(|bug| bug.fixture == fixture)
+                .any(|bug| failures.iter().any(|f| f.contains(bug.class))),
+            "{fixture} no longer fails as its open bugs say: {failures:?}"
         );
     }
 }
@@ -121,4 +126,37 @@ fn fuzz_regressions_replay_cleanly() {
             assert_eq!(again.stack, read.stack, "{}", path.display());
         }
     }
+}
+
+// One test per open bug (see strata_tests::known::OPEN_BUGS and docs/QUALITY.md, "Torture
+// suite"). Each runs its fixture under every configuration and asserts that it passes.
+
+#[test]
+#[ignore = "issue: a lone triangle next to an empty slice gets a flat roof: zero-thickness fold, zero volume (stcc/lift)"]
+fn lone_triangle_slice_has_a_flat_roof_and_zero_volume() {
+    assert_passes("lone-triangle-slice-has-a-flat-roof-and-zero-volume.json");
+}
+
+#[test]
+#[ignore = "issue: crossing rings: the rising roof's shadow misses 1.7 % of the region the overlay found (stcc/lift)"]
+fn crossing_rings_rising_roof_misses_area() {
+    assert_passes("crossing-rings-rising-roof-misses-area.json");
+}
+
+#[test]
+#[ignore = "issue: a figure-eight contour leaves an edge with four triangles after sheet separation (lift)"]
+fn pinched_contour_leaves_an_edge_with_four_triangles() {
+    assert_passes("pinched-contour-leaves-an-edge-with-four-triangles.json");
+}
+
+#[test]
+#[ignore = "issue: a sliver triangle snaps into a self-touching contour and the overlay fails instead of repairing it (overlay)"]
+fn sliver_triangle_snaps_into_a_self_touching_contour() {
+    assert_passes("sliver-triangle-snaps-into-a-self-touching-contour.json");
+}
+
+#[test]
+#[ignore = "issue: small triangles at a 1e6 offset: STCC cannot place a Steiner point exactly (stcc)"]
+fn steiner_point_not_exact_at_1e6_offset() {
+    assert_passes("steiner-point-not-exact-at-1e6-offset.json");
 }

@@ -10,7 +10,7 @@ use std::sync::{Mutex, Once, mpsc};
 use std::time::{Duration, Instant};
 
 use strata::core::ContourStack;
-use strata::{Caps, Options, ReconstructError, StageError, reconstruct};
+use strata::{Caps, Options, ReconstructError, Reconstruction, StageError, reconstruct};
 
 use crate::invariants::{CheckOptions, ViolationKind, check_object_with};
 
@@ -104,6 +104,8 @@ pub enum Outcome {
     },
     /// The case took longer than its deadline.
     Hang,
+    /// The output depends on the number of threads.
+    Nondeterministic(String),
     /// Invariants broken, by object.
     Violations {
         /// The first (most basic) broken invariant.
@@ -129,6 +131,7 @@ impl Outcome {
             Outcome::Error { class, .. } => format!("error {class}"),
             Outcome::Panic { location, .. } => format!("panic at {location}"),
             Outcome::Hang => "hang".into(),
+            Outcome::Nondeterministic(_) => "thread-count-dependent".into(),
             Outcome::Violations { kind, .. } => kind.name().into(),
         }
     }
@@ -150,7 +153,9 @@ impl Outcome {
     pub fn details(&self) -> String {
         match self {
             Outcome::Pass => String::new(),
-            Outcome::Rejected(message) | Outcome::Error { message, .. } => message.clone(),
+            Outcome::Rejected(message)
+            | Outcome::Error { message, .. }
+            | Outcome::Nondeterministic(message) => message.clone(),
             Outcome::Panic { location, message } => format!("panicked at {location}: {message}"),
             Outcome::Hang => "did not finish before the deadline".into(),
             Outcome::Violations { summary, .. } => summary.clone(),
@@ -306,17 +311,89 @@ pub fn run(stack: &ContourStack, config: &Config) -> Outcome {
     })
 }
 
+/// A fingerprint of a reconstruction (FNV-1a over every coordinate's bits, every index and
+/// class of every object), or of its error message: equal fingerprints mean identical output.
+pub fn fingerprint(result: &Result<Reconstruction, ReconstructError>) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut eat = |x: u64| {
+        for b in x.to_le_bytes() {
+            h = (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3);
+        }
+    };
+    match result {
+        Ok(result) => {
+            for object in &result.objects {
+                let mesh = &object.mesh;
+                for p in &mesh.positions {
+                    eat(p.x.to_bits());
+                    eat(p.y.to_bits());
+                    eat(p.z.to_bits());
+                }
+                for t in &mesh.triangles {
+                    t.iter().for_each(|&v| eat(u64::from(v)));
+                }
+                mesh.classes.iter().for_each(|&c| eat(c as u64));
+            }
+        }
+        Err(error) => error.to_string().bytes().for_each(|b| eat(u64::from(b))),
+    }
+    h
+}
+
+/// Thread counts the determinism check compares.
+pub const DETERMINISM_THREADS: [usize; 3] = [1, 2, 8];
+
+/// Runs one case with 1, 2 and 8 threads and compares the outputs bit for bit, catching panics.
+pub fn run_determinism(stack: &ContourStack, config: &Config) -> Outcome {
+    let outcome = catch_unwind(AssertUnwindSafe(|| {
+        let prints: Vec<u64> = DETERMINISM_THREADS
+            .iter()
+            .map(|&threads| {
+                let config = Config {
+                    threads: Some(threads),
+                    ..*config
+                };
+                fingerprint(&reconstruct(stack, &config.options()))
+            })
+            .collect();
+        if prints.windows(2).all(|w| w[0] == w[1]) {
+            Outcome::Pass
+        } else {
+            Outcome::Nondeterministic(format!(
+                "mesh fingerprints for {DETERMINISM_THREADS:?} threads: {prints:x?}"
+            ))
+        }
+    }));
+    outcome.unwrap_or_else(|payload| {
+        let message = payload_message(payload.as_ref());
+        Outcome::Panic {
+            location: panic_location(&message),
+            message,
+        }
+    })
+}
+
 /// Runs one case in a worker thread and waits at most `deadline` for it. A case that does not
 /// finish in time is [`Outcome::Hang`]; its worker cannot be stopped and is left running (the
 /// caller should end the process when it is done).
 pub fn run_with_deadline(stack: ContourStack, config: Config, deadline: Duration) -> Outcome {
+    run_with_deadline_using(run, stack, config, deadline)
+}
+
+/// [`run_with_deadline`] with another runner (for example [`run_determinism`]).
+pub fn run_with_deadline_using(
+    runner: fn(&ContourStack, &Config) -> Outcome,
+    stack: ContourStack,
+    config: Config,
+    deadline: Duration,
+) -> Outcome {
     let (send, receive) = mpsc::channel();
     let worker = std::thread::Builder::new()
         .name("torture-case".into())
         // Deep recursion in a stage must show as a finding, not overflow a small stack.
         .stack_size(64 << 20)
         .spawn(move || {
-            let _ = send.send(run(&stack, &config));
+            let _ = send.send(runner(&stack, &config));
         });
     if worker.is_err() {
         return Outcome::Error {

@@ -25,6 +25,12 @@ pub const AREA_TOLERANCE: f64 = 1e-9;
 /// the two slices' perimeters.
 pub const ORACLE_GRID_STEPS: f64 = 2.0;
 
+/// The oracle's grid step as a fraction of the operands' extent: i_float's adapter (under geo's
+/// boolean operations) gives `i32` coordinates a budget of 29 bits and keeps 3 more as a
+/// safety margin of its scale, so a step is at most 2⁻²⁶ of the extent. (Measured: with 2⁻³¹
+/// the torture suite found layers where geo alone was off by 1e-8 of the slice area.)
+pub const ORACLE_STEP_OF_EXTENT: f64 = 1.0 / (1u64 << 26) as f64;
+
 fn perimeter(slice: &NormalisedSlice) -> f64 {
     slice
         .rings
@@ -253,12 +259,28 @@ pub fn check_object_with(result: &ObjectReconstruction, options: &CheckOptions) 
         && mesh.triangle_count() <= options.self_intersections_up_to
         && check.is_watertight()
     {
-        let pairs = strata::dihedral::self_intersections(&welded(mesh));
+        let welded = welded(mesh);
+        let pairs = strata::dihedral::self_intersections(&welded);
         if let Some(first) = pairs.first() {
+            let corners = |t: u32| {
+                let mut c = welded.triangles[t as usize];
+                c.sort_unstable();
+                c
+            };
+            let coincident = pairs
+                .iter()
+                .filter(|[t, u]| corners(*t) == corners(*u))
+                .count();
+            let what = if coincident == pairs.len() {
+                "every pair is one triangle twice, facing both ways (a fold of zero thickness)"
+                    .to_owned()
+            } else {
+                format!("{coincident} of them one triangle twice")
+            };
             v.push(
                 K::SelfIntersection,
                 format!(
-                    "{} pairs of triangles meet improperly, first {first:?}: {:?} and {:?}",
+                    "{} pairs of triangles meet improperly, {what}; first {first:?}: {:?} and {:?}",
                     pairs.len(),
                     mesh.corners(first[0] as usize),
                     mesh.corners(first[1] as usize)
@@ -463,7 +485,7 @@ fn shadow_tiling(
         .unsigned_area()
         .max(pu.unsigned_area())
         .max(f64::MIN_POSITIVE);
-    let oracle_step = extent([lower, upper]) * 2f64.powi(-31);
+    let oracle_step = extent([lower, upper]) * ORACLE_STEP_OF_EXTENT;
     let slack = AREA_TOLERANCE * scale
         + ORACLE_GRID_STEPS * oracle_step * (perimeter(lower) + perimeter(upper));
     let overlay_area = |regions: &[ColouredPolygon]| regions.iter().map(|r| r.area()).sum::<f64>();

@@ -14,15 +14,78 @@ pub struct OpenBug {
     pub fixture: &'static str,
     /// The failure class ([`Outcome::class`]) it shows.
     pub class: &'static str,
+    /// Text its failure details contain (narrower than the class, where one class has
+    /// several causes; empty to match the whole class).
+    pub detail: &'static str,
     /// The stage believed at fault.
     pub stage: &'static str,
 }
 
 /// Every open bug.
-pub const OPEN_BUGS: &[OpenBug] = &[];
+pub const OPEN_BUGS: &[OpenBug] = &[
+    // A slice component that is a single triangle, next to a slice where it is absent, gives a
+    // falling or rising region that is one single-coloured triangle; STCC leaves such a region
+    // without a Steiner point (docs/QUALITY.md, "the cases the paper misses"), so its roof lies
+    // flat in the slice plane, on top of the cap or of the neighbouring layer's flat roof: a
+    // fold of zero thickness (and zero volume when the object is nothing else).
+    OpenBug {
+        fixture: "lone-triangle-slice-has-a-flat-roof-and-zero-volume.json",
+        class: "non-positive-volume",
+        detail: "",
+        stage: "stcc (single-coloured single-triangle regions stay flat) / lift",
+    },
+    OpenBug {
+        fixture: "lone-triangle-slice-has-a-flat-roof-and-zero-volume.json",
+        class: "self-intersection",
+        detail: "a fold of zero thickness",
+        stage: "stcc (single-coloured single-triangle regions stay flat) / lift",
+    },
+    // Rings that cross in the lower slice: the overlay's rising region has geo's area, the
+    // roof's shadow covers less.
+    OpenBug {
+        fixture: "crossing-rings-rising-roof-misses-area.json",
+        class: "shadow-tiling",
+        detail: "the overlay's regions agree with geo, the roof does not",
+        stage: "stcc or lift (the overlay's regions are right)",
+    },
+    // A figure-eight ring (a contour through one point twice) between two triangles: one edge
+    // keeps three or more triangles after sheet separation.
+    OpenBug {
+        fixture: "pinched-contour-leaves-an-edge-with-four-triangles.json",
+        class: "not-watertight",
+        detail: "",
+        stage: "lift (separate_sheets) or overlay walls at the pinch",
+    },
+    // A thin triangle: snapping to the object's grid makes the contour touch itself away
+    // from a vertex, and the overlay gives up with a typed error instead of resolving it by
+    // the fill rule.
+    OpenBug {
+        fixture: "sliver-triangle-snaps-into-a-self-touching-contour.json",
+        class: "error overlay: snapping made the Upper contour touch itself at [N, N], away from its vertices",
+        detail: "",
+        stage: "overlay (normalisation / snapping)",
+    },
+    OpenBug {
+        fixture: "sliver-triangle-snaps-into-a-self-touching-contour.json",
+        class: "error overlay: snapping made the Lower contour touch itself at [N, N], away from its vertices",
+        detail: "",
+        stage: "overlay (normalisation / snapping)",
+    },
+    // Triangles 1 unit across at a 1e6 offset, on a 1/16 grid: STCC cannot place a Steiner
+    // point exactly enough and fails with a typed error.
+    OpenBug {
+        fixture: "steiner-point-not-exact-at-1e6-offset.json",
+        class: "error stcc: a Steiner point near DVecN(N, N) could not be placed exactly enough",
+        detail: "",
+        stage: "stcc (Steiner point placement)",
+    },
+];
 
 /// The open bug whose class `outcome` shows, if any.
 pub fn known(outcome: &Outcome) -> Option<&'static OpenBug> {
     let class = outcome.class();
-    OPEN_BUGS.iter().find(|bug| bug.class == class)
+    let details = outcome.details();
+    OPEN_BUGS
+        .iter()
+        .find(|bug| bug.class == class && details.contains(bug.detail))
 }

@@ -3,15 +3,17 @@
 //! them.
 //!
 //! ```text
-//! cargo xtask torture --cases N --seed S [--size K] [--optimise] [--jobs J] [--timeout SECS]
-//!                     [--out DIR] [--no-shrink]
-//! cargo xtask torture --replay FILE [--caps flat|tent] [--optimise]
+//! cargo xtask torture --cases N --seed S [--size K] [--objects M] [--optimise] [--determinism]
+//!                     [--jobs J] [--timeout SECS] [--out DIR] [--no-shrink]
+//! cargo xtask torture --replay FILE [--caps flat|tent] [--optimise] [--determinism]
 //! ```
 //!
-//! Case `i` is the stack `strata_tests::generate::stack(S + i, objects, K)`, with flat caps on
+//! Case `i` is the stack `strata_tests::generate::stack(S + i, objects, K)` (objects from the
+//! seed, `strata_tests::case::objects_of`, unless `--objects` says), with flat caps on
 //! even seeds and tents on odd ones; `--optimise` runs every case a second time with the
 //! dihedral optimiser (where shadow tiling no longer applies, see
-//! `strata_tests::invariants::CheckOptions::optimised`). Cases run in parallel (rayon, `--jobs`
+//! `strata_tests::invariants::CheckOptions::optimised`); `--determinism` also builds every case
+//! with 1, 2 and 8 threads and compares the meshes bit for bit. Cases run in parallel (rayon, `--jobs`
 //! threads), each in a worker with a deadline (`--timeout`, default 20 s): a panic is caught and
 //! classed by its location, a case past its deadline is reported as hung. The first failure of
 //! every class is written to `DIR` (default `target/torture`) as strata-contours/1 JSON, shrunk
@@ -47,6 +49,8 @@ struct Args {
     seed: u64,
     size: usize,
     optimise: bool,
+    determinism: bool,
+    objects: Option<usize>,
     jobs: Option<usize>,
     timeout: Duration,
     out: PathBuf,
@@ -58,7 +62,7 @@ struct Args {
 
 fn usage(problem: &str) -> i32 {
     eprintln!(
-        "error: {problem}\nusage: cargo xtask torture --cases N --seed S [--size K] [--optimise] [--jobs J] [--timeout SECS] [--out DIR] [--no-shrink]\n       cargo xtask torture --replay FILE [--caps flat|tent] [--optimise]"
+        "error: {problem}\nusage: cargo xtask torture --cases N --seed S [--size K] [--objects M] [--optimise] [--determinism] [--jobs J] [--timeout SECS] [--out DIR] [--no-shrink]\n       cargo xtask torture --replay FILE [--caps flat|tent] [--optimise] [--determinism]"
     );
     2
 }
@@ -69,6 +73,8 @@ fn parse(args: &[String]) -> Result<Args, String> {
         seed: 0,
         size: 1,
         optimise: false,
+        determinism: false,
+        objects: None,
         jobs: None,
         timeout: DEFAULT_TIMEOUT,
         out: repository_root().join("target").join("torture"),
@@ -96,6 +102,8 @@ fn parse(args: &[String]) -> Result<Args, String> {
             "--timeout" => parsed.timeout = Duration::from_secs(number(value("seconds")?)?),
             "--out" => parsed.out = PathBuf::from(value("a directory")?),
             "--optimise" => parsed.optimise = true,
+            "--determinism" => parsed.determinism = true,
+            "--objects" => parsed.objects = Some(number(value("a number")?)?.max(1) as usize),
             "--no-shrink" => parsed.shrink = false,
             "--replay" => parsed.replay = Some(PathBuf::from(value("a file")?)),
             "--classify" => parsed.classify = Some(PathBuf::from(value("a file")?)),
@@ -157,6 +165,8 @@ fn configs_of(seed: u64, optimise: bool) -> Vec<Config> {
 struct Failure {
     seed: u64,
     config: Config,
+    /// Found by the thread-count comparison.
+    determinism: bool,
     outcome: Outcome,
     stack: ContourStack,
     recipes: Vec<Recipe>,
@@ -212,11 +222,31 @@ fn torture(args: &Args) -> i32 {
                     return;
                 }
                 let seed = args.seed + i;
-                let (stack, recipes) = case::generated(seed, args.size);
+                let (stack, recipes) = match args.objects {
+                    Some(objects) => strata_tests::generate::stack(seed, objects, args.size),
+                    None => case::generated(seed, args.size),
+                };
                 let case_started = Instant::now();
                 let mut failed = false;
-                for config in configs_of(seed, args.optimise) {
-                    let outcome = case::run_with_deadline(stack.clone(), config, args.timeout);
+                let mut runs: Vec<(Config, bool)> = configs_of(seed, args.optimise)
+                    .into_iter()
+                    .map(|config| (config, false))
+                    .collect();
+                if args.determinism {
+                    runs.push((configs_of(seed, false)[0], true));
+                }
+                for (config, determinism) in runs {
+                    let runner = if determinism {
+                        case::run_determinism
+                    } else {
+                        case::run
+                    };
+                    let outcome = case::run_with_deadline_using(
+                        runner,
+                        stack.clone(),
+                        config,
+                        args.timeout,
+                    );
                     if outcome == Outcome::Hang
                         && progress.hung.fetch_add(1, Ordering::Relaxed) + 1 >= MAX_HUNG
                     {
@@ -228,6 +258,7 @@ fn torture(args: &Args) -> i32 {
                             list.push(Failure {
                                 seed,
                                 config,
+                                determinism,
                                 outcome,
                                 stack: stack.clone(),
                                 recipes: recipes.clone(),
@@ -428,6 +459,9 @@ fn write_failure(failure: &Failure, args: &Args) -> String {
             ""
         }
     ));
+    if failure.determinism {
+        text.push_str(" --determinism");
+    }
     text
 }
 
@@ -458,7 +492,7 @@ fn shrink_failure(failure: &Failure, args: &Args) -> shrink::Shrunk {
         if write_json(&path, candidate).is_err() {
             return false;
         }
-        let verdict = classify_in_child(&path, &failure.config);
+        let verdict = classify_in_child(&path, &failure.config, failure.determinism);
         let _ = std::fs::remove_file(&path);
         match (&original, verdict) {
             (Outcome::Violations { kind, .. }, Some((_, kinds))) => {
@@ -473,13 +507,16 @@ fn shrink_failure(failure: &Failure, args: &Args) -> shrink::Shrunk {
 
 /// The class (and violated invariants) of `file` under `config`, from a child process; `None`
 /// when the child did not finish before [`SHRINK_TIMEOUT`].
-fn classify_in_child(file: &Path, config: &Config) -> Option<(String, String)> {
+fn classify_in_child(file: &Path, config: &Config, determinism: bool) -> Option<(String, String)> {
     let exe = std::env::current_exe().ok()?;
     let mut command = Command::new(exe);
     command.arg("torture").arg("--classify").arg(file);
     command.args(["--caps", if config.caps == Caps::Tent { "tent" } else { "flat" }]);
     if config.optimise {
         command.arg("--optimise");
+    }
+    if determinism {
+        command.arg("--determinism");
     }
     let mut child = command
         .stdout(Stdio::piped())
@@ -531,7 +568,11 @@ fn classify(file: &Path, args: &Args) -> i32 {
         optimise: args.optimise,
         threads: Some(1),
     };
-    let outcome = case::run(&stack, &config);
+    let outcome = if args.determinism {
+        case::run_determinism(&stack, &config)
+    } else {
+        case::run(&stack, &config)
+    };
     let kinds = match &outcome {
         Outcome::Violations { kinds, .. } => kinds
             .iter()
@@ -569,7 +610,13 @@ fn replay(file: &Path, args: &Args) -> i32 {
                 optimise,
                 threads: Some(1),
             };
-            let outcome = case::run_with_deadline(stack.clone(), config, args.timeout);
+            let runner = if args.determinism {
+                case::run_determinism
+            } else {
+                case::run
+            };
+            let outcome =
+                case::run_with_deadline_using(runner, stack.clone(), config, args.timeout);
             println!(
                 "{:?} caps{}: {}",
                 caps,
