@@ -14,12 +14,14 @@ use strata_tests::generate;
 static HEAP: PeakAlloc = PeakAlloc;
 
 /// Bytes of peak heap (above what was live before) per input vertex that a reconstruction may
-/// use. The output alone is a few hundred bytes a vertex (mesh positions, classes and triangles,
-/// the report); the bound leaves room for the stages' working sets but would catch anything
-/// quadratic within the sizes tried.
-const BYTES_PER_VERTEX: usize = 16 * 1024;
+/// use. Measured: 2.5–3.9 KiB at every size from ~300 to ~10,000 input vertices (the output
+/// mesh and report plus the stages' working sets); the bound leaves twice that.
+const BYTES_PER_VERTEX: f64 = 8.0 * 1024.0;
+/// The per-vertex peak at the largest size may be at most this many times the one at the
+/// smallest: a cost that grows faster than the input would break it within the sizes tried.
+const GROWTH: f64 = 2.0;
 /// Seeds tried at every size (the worst is kept).
-const SEEDS: u64 = 6;
+const SEEDS: u64 = 4;
 
 /// Peak heap bytes above the live heap while reconstructing `stack` single-threaded.
 fn peak_bytes(stack: &strata::core::ContourStack) -> usize {
@@ -38,7 +40,7 @@ fn peak_bytes(stack: &strata::core::ContourStack) -> usize {
 #[test]
 fn peak_memory_grows_linearly_with_the_input() {
     let mut rows = Vec::new();
-    for size in [1usize, 2, 4, 8, 16] {
+    for size in [1usize, 4, 16] {
         let mut worst = 0.0f64;
         let mut vertices_total = 0;
         for seed in 0..SEEDS {
@@ -55,8 +57,15 @@ fn peak_memory_grows_linearly_with_the_input() {
     }
     for (size, vertices, worst) in &rows {
         assert!(
-            *worst < BYTES_PER_VERTEX as f64,
+            *worst < BYTES_PER_VERTEX,
             "size {size} (~{vertices} vertices): {worst:.0} bytes per input vertex > {BYTES_PER_VERTEX}"
         );
     }
+    let (first, last) = (rows[0].2, rows[rows.len() - 1].2);
+    assert!(
+        last < GROWTH * first,
+        "bytes per vertex grew from {first:.0} to {last:.0} with the input"
+    );
+    // The sizes really grow (else the test proves nothing).
+    assert!(rows[rows.len() - 1].1 > 10 * rows[0].1, "{rows:?}");
 }
