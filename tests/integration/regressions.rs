@@ -138,12 +138,6 @@ fn lone_triangle_slice_has_a_flat_roof_and_zero_volume() {
 }
 
 #[test]
-#[ignore = "issue: crossing rings: the rising roof's shadow misses 1.7 % of the region the overlay found (stcc/lift)"]
-fn crossing_rings_rising_roof_misses_area() {
-    assert_passes("crossing-rings-rising-roof-misses-area.json");
-}
-
-#[test]
 #[ignore = "issue: a figure-eight contour leaves an edge with four triangles after sheet separation (lift)"]
 fn pinched_contour_leaves_an_edge_with_four_triangles() {
     assert_passes("pinched-contour-leaves-an-edge-with-four-triangles.json");

@@ -435,6 +435,21 @@ fn contour_fidelity(
     }
 }
 
+/// True when `p` lies inside the slice's region by the even-odd rule (for points away from its
+/// boundary, such as the centroid of a mesh triangle).
+fn inside(slice: &NormalisedSlice, p: DVec2) -> bool {
+    let mut inside = false;
+    for ring in &slice.rings {
+        for i in 0..ring.len() {
+            let (a, b) = (ring[i], ring[(i + 1) % ring.len()]);
+            if (a.y > p.y) != (b.y > p.y) && p.x < a.x + (p.y - a.y) / (b.y - a.y) * (b.x - a.x) {
+                inside = !inside;
+            }
+        }
+    }
+    inside
+}
+
 /// The slice's region by the even-odd rule, as geo polygons: the XOR of its rings.
 pub fn slice_region(slice: &NormalisedSlice) -> MultiPolygon<f64> {
     slice
@@ -457,6 +472,9 @@ fn shadow_tiling(
     v: &mut Report,
 ) {
     let (mut up, mut down) = (0.0, 0.0);
+    // Flat triangles left out as caps or neighbours' roofs, by plane: when a roof is missing,
+    // this says whether it lies flat in a slice plane facing the wrong way for this layer.
+    let (mut skipped_lower, mut skipped_upper) = (0.0, 0.0);
     for t in 0..mesh.triangle_count() {
         let [a, b, c] = mesh.corners(t);
         let within = |z: f64| z >= lower.z && z <= upper.z;
@@ -464,12 +482,20 @@ fn shadow_tiling(
             continue;
         }
         let area = (b - a).truncate().perp_dot((c - a).truncate()) / 2.0;
-        // A triangle lying in a slice plane belongs to this layer only when it is a flat roof of
-        // this layer: in the lower plane facing up (a falling region bounded by the lower slice
-        // alone), in the upper plane facing down. Caps and the neighbouring layers' flat roofs
-        // in those planes face the other way.
+        // A triangle lying in a slice plane is a flat roof of this layer when it faces the way
+        // this layer's roofs do there: up in the lower plane (a falling region bounded by the
+        // lower slice alone), down in the upper plane. Facing the other way it is a cap or a
+        // neighbouring layer's flat roof, inside that slice's region, unless it lies outside
+        // it: then it is a flat roof of this layer's other kind (a rising region bounded by
+        // the lower slice alone, a falling one bounded by the upper slice alone).
         let in_plane = |z: f64| a.z == z && b.z == z && c.z == z;
-        if (in_plane(lower.z) && area < 0.0) || (in_plane(upper.z) && area > 0.0) {
+        let centroid = ((a + b + c) / 3.0).truncate();
+        if in_plane(lower.z) && area < 0.0 && inside(lower, centroid) {
+            skipped_lower -= area;
+            continue;
+        }
+        if in_plane(upper.z) && area > 0.0 && inside(upper, centroid) {
+            skipped_upper += area;
             continue;
         }
         if area > 0.0 {
@@ -506,7 +532,7 @@ fn shadow_tiling(
                 "the overlay's regions agree with geo, the roof does not"
             };
             v.push(ViolationKind::ShadowTiling, format!(
-                "layer {k}: {what} roof shadows cover {got}, geo says {want}, the overlay's regions {from_overlay} (difference {:e} of the slice area; {blame})",
+                "layer {k}: {what} roof shadows cover {got}, geo says {want}, the overlay's regions {from_overlay} (difference {:e} of the slice area; {blame}; flat triangles left out: {skipped_lower} facing down in the lower plane, {skipped_upper} facing up in the upper plane)",
                 (got - want).abs() / scale
             ));
         }

@@ -40,14 +40,6 @@ pub const OPEN_BUGS: &[OpenBug] = &[
         detail: "a fold of zero thickness",
         stage: "stcc (single-coloured single-triangle regions stay flat) / lift",
     },
-    // Rings that cross in the lower slice: the overlay's rising region has geo's area, the
-    // roof's shadow covers less.
-    OpenBug {
-        fixture: "crossing-rings-rising-roof-misses-area.json",
-        class: "shadow-tiling",
-        detail: "the overlay's regions agree with geo, the roof does not",
-        stage: "stcc or lift (the overlay's regions are right)",
-    },
     // A figure-eight ring (a contour through one point twice) between two triangles: one edge
     // keeps three or more triangles after sheet separation.
     OpenBug {
