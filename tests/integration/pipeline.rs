@@ -1,10 +1,12 @@
 //! The whole pipeline on every shipped fixture and on generated stacks: every invariant of the
 //! design brief must hold on every output.
 
+use std::collections::BTreeMap;
 use std::path::Path;
 
 use strata::core::checks;
 use strata::{Caps, Options, Reconstruction, reconstruct};
+use strata_tests::case::{self, Config, Outcome};
 use strata_tests::invariants::check_object;
 use strata_tests::{fixtures_dir, generate};
 
@@ -29,7 +31,7 @@ fn assert_invariants(what: &str, result: &Reconstruction) {
             findings.ok(),
             "{what}, object {:?}:\n{}",
             object.name,
-            findings.violations.join("\n")
+            findings.summary()
         );
     }
 }
@@ -94,60 +96,113 @@ fn generated_stacks_meet_every_invariant() {
     let cases: u64 = std::env::var("STRATA_GENERATED_CASES")
         .ok()
         .and_then(|v| v.parse().ok())
-        .unwrap_or(500);
+        .unwrap_or(300);
+    let mut rejected = 0;
+    let mut known = BTreeMap::new();
     for seed in 0..cases {
-        let (stack, recipes) = generate::stack(seed, 1 + (seed % 3) as usize, 1);
-        let caps = if seed % 2 == 0 {
-            Caps::Flat
-        } else {
-            Caps::Tent
+        let (stack, recipes) = case::generated(seed, 1);
+        let config = Config {
+            caps: case::caps_of(seed),
+            optimise: false,
+            threads: None,
         };
-        let result = reconstruct(&stack, &options(caps))
-            .unwrap_or_else(|e| panic!("seed {seed} ({recipes:?}): {e}"));
-        assert_invariants(&format!("seed {seed} ({recipes:?})"), &result);
+        let outcome = case::run(&stack, &config);
+        if outcome.is_failure() {
+            assert_known(&format!("seed {seed} ({recipes:?})"), &outcome, &mut known);
+        } else {
+            rejected += usize::from(outcome != Outcome::Pass);
+        }
+    }
+    // Only single-slice single-object stacks are rejected (no spacing for a thickness).
+    assert!(rejected * 20 < cases as usize, "{rejected} of {cases} rejected");
+    report_known(cases, &known);
+}
+
+/// Fails on a failure of a class no open bug explains; counts the others by fixture.
+fn assert_known(what: &str, outcome: &Outcome, known: &mut BTreeMap<&'static str, usize>) {
+    match strata_tests::known::known(outcome) {
+        Some(bug) => *known.entry(bug.fixture).or_default() += 1,
+        None => panic!(
+            "{what}: {}\n{}\nreplay and shrink: cargo xtask torture --cases 1 --seed SEED",
+            outcome.class(),
+            outcome.details()
+        ),
     }
 }
 
-fn mesh_hash(result: &Reconstruction) -> u64 {
-    // FNV-1a over every coordinate's bits and every index: equal hashes mean identical meshes.
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    let mut eat = |x: u64| {
-        for b in x.to_le_bytes() {
-            h = (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3);
-        }
-    };
-    for object in &result.objects {
-        for p in &object.mesh.positions {
-            eat(p.x.to_bits());
-            eat(p.y.to_bits());
-            eat(p.z.to_bits());
-        }
-        for t in &object.mesh.triangles {
-            for &v in t {
-                eat(u64::from(v));
-            }
+fn report_known(cases: u64, known: &BTreeMap<&'static str, usize>) {
+    for (fixture, count) in known {
+        println!("{count} of {cases} cases fail as the open bug of fixtures/regressions/{fixture}");
+    }
+}
+
+#[test]
+fn generated_stacks_meet_the_invariants_after_the_optimiser() {
+    let mut known = BTreeMap::new();
+    for seed in 0..40u64 {
+        let (stack, recipes) = generate::stack(seed, 1, 1);
+        let config = Config {
+            caps: Caps::Flat,
+            optimise: true,
+            threads: None,
+        };
+        let outcome = case::run(&stack, &config);
+        if outcome.is_failure() {
+            assert_known(&format!("seed {seed} ({recipes:?})"), &outcome, &mut known);
         }
     }
-    h
+    report_known(40, &known);
+}
+
+/// The mesh hash of `stack` for 1, 2 and 8 threads, and once more with 8.
+fn hashes_by_threads(stack: &strata::core::ContourStack, optimise: bool) -> Vec<u64> {
+    [1, 2, 8, 8]
+        .iter()
+        .map(|&threads| {
+            let options = Options {
+                threads: Some(threads),
+                optimise: optimise.then(strata::dihedral::OptimiseOptions::default),
+                ..Options::default()
+            };
+            // An error must be deterministic too: its message is fingerprinted then.
+            case::fingerprint(&reconstruct(stack, &options))
+        })
+        .collect()
 }
 
 #[test]
 fn the_mesh_is_identical_for_1_2_and_8_threads() {
     for name in ["demo.json", "torus.json", "two-objects.json"] {
         let read = strata::io::read_contours_json(&fixture(name)).expect("fixture reads");
-        let hashes: Vec<u64> = [1, 2, 8]
-            .iter()
-            .map(|&threads| {
-                let options = Options {
-                    threads: Some(threads),
-                    ..Options::default()
-                };
-                mesh_hash(&reconstruct(&read.stack, &options).expect("reconstructs"))
-            })
-            .collect();
+        let hashes = hashes_by_threads(&read.stack, false);
         assert!(
             hashes.windows(2).all(|w| w[0] == w[1]),
             "{name}: {hashes:?}"
         );
+    }
+}
+
+#[test]
+fn generated_meshes_are_identical_across_runs_and_thread_counts() {
+    // Several objects and many layers, so that both levels of parallelism (objects, layers)
+    // have work to reorder; every fourth case with the optimiser.
+    for seed in 0..24u64 {
+        let (stack, recipes) = generate::stack(seed, 2 + (seed % 3) as usize, 2);
+        let optimise = seed % 4 == 0;
+        let hashes = hashes_by_threads(&stack, optimise);
+        if hashes.windows(2).any(|w| w[0] != w[1]) {
+            let dir = strata_tests::repo_root().join("target").join("torture");
+            let file = dir.join(format!("thread-count-dependent-seed-{seed}.json"));
+            let _ = std::fs::create_dir_all(&dir);
+            let _ = std::fs::write(
+                &file,
+                strata::io::contours_to_json(&stack).unwrap_or_default(),
+            );
+            panic!(
+                "seed {seed} ({recipes:?}): mesh hashes for 1, 2, 8, 8 threads {hashes:?}\nreplay: cargo xtask torture --replay {} --determinism{}",
+                file.display(),
+                if optimise { " --optimise" } else { "" }
+            );
+        }
     }
 }

@@ -1,17 +1,20 @@
 //! The design brief's invariants as one checker over a reconstructed object: closed oriented
 //! manifold, positive volume, no zero-area triangles, contour fidelity, per-layer shadow tiling of
-//! the symmetric difference against geo's boolean operations, and the layer volume bounds.
+//! the symmetric difference against geo's boolean operations, the layer volume bounds, and (on
+//! small meshes) no self-intersections.
 //!
 //! The checker looks only at the input, the output mesh and the normalised slices (kept with
-//! `Options::keep_diagnostics`); it shares no code with the pipeline beyond the core mesh checks,
-//! and its area oracle is geo, not the overlay engine.
+//! `Options::keep_diagnostics`); it shares no code with the pipeline beyond the core mesh checks
+//! and the optimiser's exact self-intersection test, and its area oracle is geo, not the overlay
+//! engine.
 
-use std::collections::{HashMap, HashSet};
+use std::collections::{BTreeSet, HashMap, HashSet};
+use std::fmt;
 
 use geo::{Area, BooleanOps, Coord, LineString, MultiPolygon, Polygon};
 use strata::ObjectReconstruction;
 use strata::core::checks::{self, MeshCheck};
-use strata::core::{DVec2, NormalisedSlice, SplitPoint, TriMesh};
+use strata::core::{ColouredPolygon, DVec2, LayerOverlay, NormalisedSlice, SplitPoint, TriMesh};
 
 /// Relative tolerance of area comparisons (against the larger slice area of the layer).
 pub const AREA_TOLERANCE: f64 = 1e-9;
@@ -21,6 +24,12 @@ pub const AREA_TOLERANCE: f64 = 1e-9;
 /// perimeter. Comparisons allow `AREA_TOLERANCE` relative plus this many oracle grid steps times
 /// the two slices' perimeters.
 pub const ORACLE_GRID_STEPS: f64 = 2.0;
+
+/// The oracle's grid step as a fraction of the operands' extent: i_float's adapter (under geo's
+/// boolean operations) gives `i32` coordinates a budget of 29 bits and keeps 3 more as a
+/// safety margin of its scale, so a step is at most 2⁻²⁶ of the extent. (Measured: with 2⁻³¹
+/// the torture suite found layers where geo alone was off by 1e-8 of the slice area.)
+pub const ORACLE_STEP_OF_EXTENT: f64 = 1.0 / (1u64 << 26) as f64;
 
 fn perimeter(slice: &NormalisedSlice) -> f64 {
     slice
@@ -44,11 +53,106 @@ fn extent(slices: [&NormalisedSlice; 2]) -> f64 {
     (hi - lo).max_element().max(0.0)
 }
 
+/// Which invariant a violation breaks: the class a failing case belongs to (the shrinker keeps
+/// it while it reduces the case).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum ViolationKind {
+    /// An edge without exactly two consistently oriented triangles.
+    NotWatertight,
+    /// A triangle of zero area.
+    ZeroAreaTriangle,
+    /// The enclosed volume is zero or negative.
+    NonPositiveVolume,
+    /// A vertex no triangle uses.
+    UnusedVertex,
+    /// The result carries no diagnostics (a harness error, not a pipeline bug).
+    NoDiagnostics,
+    /// A vertex where separate fans meet.
+    NonManifoldVertex,
+    /// An input contour vertex or edge missing from the mesh.
+    ContourFidelity,
+    /// A layer's roof shadows do not tile the symmetric difference of its slices.
+    ShadowTiling,
+    /// A layer's volume lies outside its intersection and union bounds.
+    LayerVolume,
+    /// Two triangles meet other than in a shared vertex or edge.
+    SelfIntersection,
+}
+
+impl ViolationKind {
+    /// A short kebab-case name, for file names and summaries.
+    pub fn name(self) -> &'static str {
+        match self {
+            ViolationKind::NotWatertight => "not-watertight",
+            ViolationKind::ZeroAreaTriangle => "zero-area-triangle",
+            ViolationKind::NonPositiveVolume => "non-positive-volume",
+            ViolationKind::UnusedVertex => "unused-vertex",
+            ViolationKind::NoDiagnostics => "no-diagnostics",
+            ViolationKind::NonManifoldVertex => "non-manifold-vertex",
+            ViolationKind::ContourFidelity => "contour-fidelity",
+            ViolationKind::ShadowTiling => "shadow-tiling",
+            ViolationKind::LayerVolume => "layer-volume",
+            ViolationKind::SelfIntersection => "self-intersection",
+        }
+    }
+}
+
+/// One broken invariant.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Violation {
+    /// Which invariant.
+    pub kind: ViolationKind,
+    /// What exactly, in one line.
+    pub detail: String,
+}
+
+impl fmt::Display for Violation {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}: {}", self.kind.name(), self.detail)
+    }
+}
+
+/// Which invariants to check. The default checks all of them on an unoptimised mesh.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct CheckOptions {
+    /// Compare the roof shadows of every layer with geo's symmetric difference. Only holds
+    /// before the optimiser: its Steiner points move roof triangles across layers.
+    pub shadow_tiling: bool,
+    /// Run the exact self-intersection test on meshes of at most this many triangles (it is
+    /// the slowest check; 0 turns it off).
+    pub self_intersections_up_to: usize,
+}
+
+impl CheckOptions {
+    /// Every check of an unoptimised mesh.
+    pub fn plain() -> Self {
+        CheckOptions {
+            shadow_tiling: true,
+            self_intersections_up_to: 4000,
+        }
+    }
+
+    /// The checks that still apply after the dihedral optimiser (closed, manifold, oriented,
+    /// positive volume, contour fidelity since contour edges are locked, no self-intersections).
+    pub fn optimised() -> Self {
+        CheckOptions {
+            shadow_tiling: false,
+            ..CheckOptions::plain()
+        }
+    }
+}
+
+impl Default for CheckOptions {
+    fn default() -> Self {
+        CheckOptions::plain()
+    }
+}
+
 /// What the checker measured, beside the violations.
 #[derive(Debug, Clone, Default)]
 pub struct Findings {
     /// Broken invariants, one line each.
-    pub violations: Vec<String>,
+    pub violations: Vec<Violation>,
     /// Layers whose roof-internal minimum dihedral is below α/8 (Theorem 3), reported not failed.
     pub theorem3_misses: Vec<String>,
     /// The mesh check.
@@ -60,6 +164,29 @@ impl Findings {
     pub fn ok(&self) -> bool {
         self.violations.is_empty()
     }
+
+    /// The kinds of the broken invariants, sorted.
+    pub fn kinds(&self) -> BTreeSet<ViolationKind> {
+        self.violations.iter().map(|v| v.kind).collect()
+    }
+
+    /// Every violation, one a line.
+    pub fn summary(&self) -> String {
+        self.violations
+            .iter()
+            .map(ToString::to_string)
+            .collect::<Vec<_>>()
+            .join("\n")
+    }
+}
+
+/// Collects violations of one object.
+struct Report(Vec<Violation>);
+
+impl Report {
+    fn push(&mut self, kind: ViolationKind, detail: String) {
+        self.0.push(Violation { kind, detail });
+    }
 }
 
 fn key(p: DVec2, z: f64) -> (u64, u64, u64) {
@@ -70,49 +197,128 @@ fn key(p: DVec2, z: f64) -> (u64, u64, u64) {
     )
 }
 
-/// Checks every invariant on one reconstructed object (which must carry diagnostics).
+/// Checks every invariant on one reconstructed (unoptimised) object, which must carry
+/// diagnostics.
 pub fn check_object(result: &ObjectReconstruction) -> Findings {
+    check_object_with(result, &CheckOptions::plain())
+}
+
+/// Checks the invariants `options` selects on one reconstructed object, which must carry
+/// diagnostics.
+pub fn check_object_with(result: &ObjectReconstruction, options: &CheckOptions) -> Findings {
+    use ViolationKind as K;
     let mut f = Findings::default();
     let mesh = &result.mesh;
     let check = checks::check_mesh(mesh);
-    let v = &mut f.violations;
+    // An object whose every slice is empty (valid input: slices may have no rings) has nothing
+    // to enclose; its mesh must be empty, and that is all there is to check.
+    if let Some(diag) = &result.diagnostics
+        && diag.slices.iter().all(|s| s.rings.is_empty())
+    {
+        if mesh.triangle_count() > 0 {
+            f.violations.push(Violation {
+                kind: K::NonPositiveVolume,
+                detail: format!(
+                    "every slice is empty, yet the mesh has {} triangles",
+                    mesh.triangle_count()
+                ),
+            });
+        }
+        f.check = Some(check);
+        return f;
+    }
+    let mut v = Report(Vec::new());
     if !check.is_watertight() {
-        v.push(format!("not watertight: {:?}", check.edges));
+        v.push(K::NotWatertight, format!("{:?}", check.edges));
     }
     if check.degenerate_triangles > 0 {
-        v.push(format!(
-            "{} zero-area triangles",
-            check.degenerate_triangles
-        ));
+        v.push(
+            K::ZeroAreaTriangle,
+            format!("{} zero-area triangles", check.degenerate_triangles),
+        );
     }
     if check.volume <= 0.0 {
-        v.push(format!("volume {} is not positive", check.volume));
+        v.push(
+            K::NonPositiveVolume,
+            format!("volume {} is not positive", check.volume),
+        );
     }
     if check.unused_vertices > 0 {
-        v.push(format!("{} unused vertices", check.unused_vertices));
+        v.push(
+            K::UnusedVertex,
+            format!("{} unused vertices", check.unused_vertices),
+        );
+    }
+    if check.non_manifold_vertices > 0 {
+        v.push(
+            K::NonManifoldVertex,
+            format!("{} non-manifold vertices", check.non_manifold_vertices),
+        );
+    }
+    if options.self_intersections_up_to > 0
+        && mesh.triangle_count() <= options.self_intersections_up_to
+        && check.is_watertight()
+    {
+        let welded = welded(mesh);
+        let pairs = strata::dihedral::self_intersections(&welded);
+        if let Some(first) = pairs.first() {
+            let corners = |t: u32| {
+                let mut c = welded.triangles[t as usize];
+                c.sort_unstable();
+                c
+            };
+            let coincident = pairs
+                .iter()
+                .filter(|[t, u]| corners(*t) == corners(*u))
+                .count();
+            let what = if coincident == pairs.len() {
+                "every pair is one triangle twice, facing both ways (a fold of zero thickness)"
+                    .to_owned()
+            } else {
+                format!("{coincident} of them one triangle twice")
+            };
+            v.push(
+                K::SelfIntersection,
+                format!(
+                    "{} pairs of triangles meet improperly, {what}; first {first:?}: {:?} and {:?}",
+                    pairs.len(),
+                    mesh.corners(first[0] as usize),
+                    mesh.corners(first[1] as usize)
+                ),
+            );
+        }
     }
     let Some(diag) = &result.diagnostics else {
-        v.push("no diagnostics kept: run with keep_diagnostics".into());
+        v.push(
+            K::NoDiagnostics,
+            "no diagnostics kept: run with keep_diagnostics".into(),
+        );
+        f.violations = v.0;
         f.check = Some(check);
         return f;
     };
-    if check.non_manifold_vertices > 0 {
-        v.push(format!(
-            "{} non-manifold vertices",
-            check.non_manifold_vertices
-        ));
-    }
-    contour_fidelity(mesh, &diag.slices, &diag.splits, v);
-    for k in 0..diag.slices.len().saturating_sub(1) {
-        shadow_tiling(mesh, &diag.slices[k], &diag.slices[k + 1], k, v);
+    contour_fidelity(mesh, &diag.slices, &diag.splits, &mut v);
+    if options.shadow_tiling {
+        for k in 0..diag.slices.len().saturating_sub(1) {
+            shadow_tiling(
+                mesh,
+                [&diag.slices[k], &diag.slices[k + 1]],
+                &diag.layers[k],
+                k,
+                &mut v,
+            );
+        }
     }
     for layer in &result.report.layers {
         let slack = 1e-9 * layer.volume_max.abs().max(1e-300);
         if layer.volume < layer.volume_min - slack || layer.volume > layer.volume_max + slack {
-            v.push(format!(
-                "layer {}: volume {} outside [{}, {}]",
-                layer.index, layer.volume, layer.volume_min, layer.volume_max
-            ));
+            v.push(
+                K::LayerVolume,
+                format!(
+                    "layer {}: volume {} outside [{}, {}]",
+                    layer.index, layer.volume, layer.volume_min, layer.volume_max
+                ),
+            );
         }
         if let (Some(min), Some(bound)) = (layer.roof_min_dihedral, layer.alpha_over_8)
             && min < bound
@@ -123,8 +329,35 @@ pub fn check_object(result: &ObjectReconstruction) -> Findings {
             ));
         }
     }
+    f.violations = v.0;
     f.check = Some(check);
     f
+}
+
+/// A copy of `mesh` with the vertices at one exact position merged: where the input touches
+/// itself, the pipeline keeps one vertex copy per sheet at the same position, and two sheets
+/// that meet there meet in a shared vertex, not improperly.
+fn welded(mesh: &TriMesh) -> TriMesh {
+    let mut first: HashMap<(u64, u64, u64), u32> = HashMap::new();
+    let canonical: Vec<u32> = mesh
+        .positions
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            *first
+                .entry(key(DVec2::new(p.x, p.y), p.z))
+                .or_insert(i as u32)
+        })
+        .collect();
+    TriMesh {
+        positions: mesh.positions.clone(),
+        triangles: mesh
+            .triangles
+            .iter()
+            .map(|t| t.map(|v| canonical[v as usize]))
+            .collect(),
+        classes: mesh.classes.clone(),
+    }
 }
 
 /// Every normalised vertex is a mesh vertex at its slice's z, and every contour segment is a
@@ -133,7 +366,7 @@ fn contour_fidelity(
     mesh: &TriMesh,
     slices: &[NormalisedSlice],
     splits: &[Vec<SplitPoint>],
-    v: &mut Vec<String>,
+    v: &mut Report,
 ) {
     // Where the input touches itself a position has several vertex copies (one per sheet).
     let mut index: HashMap<(u64, u64, u64), Vec<u32>> = HashMap::new();
@@ -181,7 +414,7 @@ fn contour_fidelity(
                                 ys.iter().any(|&y| edges.contains(&[x.min(y), x.max(y)]))
                             });
                             if !joined {
-                                v.push(format!(
+                                v.push(ViolationKind::ContourFidelity, format!(
                                     "slice {s} ring {r} segment {i}: contour piece {} – {} is not a mesh edge",
                                     w[0], w[1]
                                 ));
@@ -189,7 +422,7 @@ fn contour_fidelity(
                             }
                         }
                         _ => {
-                            v.push(format!(
+                            v.push(ViolationKind::ContourFidelity, format!(
                                 "slice {s} ring {r} segment {i}: contour point {} or {} is not a mesh vertex at z = {}",
                                 w[0], w[1], slice.z
                             ));
@@ -200,6 +433,21 @@ fn contour_fidelity(
             }
         }
     }
+}
+
+/// True when `p` lies inside the slice's region by the even-odd rule (for points away from its
+/// boundary, such as the centroid of a mesh triangle).
+fn inside(slice: &NormalisedSlice, p: DVec2) -> bool {
+    let mut inside = false;
+    for ring in &slice.rings {
+        for i in 0..ring.len() {
+            let (a, b) = (ring[i], ring[(i + 1) % ring.len()]);
+            if (a.y > p.y) != (b.y > p.y) && p.x < a.x + (p.y - a.y) / (b.y - a.y) * (b.x - a.x) {
+                inside = !inside;
+            }
+        }
+    }
+    inside
 }
 
 /// The slice's region by the even-odd rule, as geo polygons: the XOR of its rings.
@@ -218,12 +466,15 @@ pub fn slice_region(slice: &NormalisedSlice) -> MultiPolygon<f64> {
 /// `upper \ lower` (facing down), by area against geo's boolean operations.
 fn shadow_tiling(
     mesh: &TriMesh,
-    lower: &NormalisedSlice,
-    upper: &NormalisedSlice,
+    [lower, upper]: [&NormalisedSlice; 2],
+    layer: &LayerOverlay,
     k: usize,
-    v: &mut Vec<String>,
+    v: &mut Report,
 ) {
     let (mut up, mut down) = (0.0, 0.0);
+    // Flat triangles left out as caps or neighbours' roofs, by plane: when a roof is missing,
+    // this says whether it lies flat in a slice plane facing the wrong way for this layer.
+    let (mut skipped_lower, mut skipped_upper) = (0.0, 0.0);
     for t in 0..mesh.triangle_count() {
         let [a, b, c] = mesh.corners(t);
         let within = |z: f64| z >= lower.z && z <= upper.z;
@@ -231,12 +482,20 @@ fn shadow_tiling(
             continue;
         }
         let area = (b - a).truncate().perp_dot((c - a).truncate()) / 2.0;
-        // A triangle lying in a slice plane belongs to this layer only when it is a flat roof of
-        // this layer: in the lower plane facing up (a falling region bounded by the lower slice
-        // alone), in the upper plane facing down. Caps and the neighbouring layers' flat roofs
-        // in those planes face the other way.
+        // A triangle lying in a slice plane is a flat roof of this layer when it faces the way
+        // this layer's roofs do there: up in the lower plane (a falling region bounded by the
+        // lower slice alone), down in the upper plane. Facing the other way it is a cap or a
+        // neighbouring layer's flat roof, inside that slice's region, unless it lies outside
+        // it: then it is a flat roof of this layer's other kind (a rising region bounded by
+        // the lower slice alone, a falling one bounded by the upper slice alone).
         let in_plane = |z: f64| a.z == z && b.z == z && c.z == z;
-        if (in_plane(lower.z) && area < 0.0) || (in_plane(upper.z) && area > 0.0) {
+        let centroid = ((a + b + c) / 3.0).truncate();
+        if in_plane(lower.z) && area < 0.0 && inside(lower, centroid) {
+            skipped_lower -= area;
+            continue;
+        }
+        if in_plane(upper.z) && area > 0.0 && inside(upper, centroid) {
+            skipped_upper += area;
             continue;
         }
         if area > 0.0 {
@@ -252,13 +511,28 @@ fn shadow_tiling(
         .unsigned_area()
         .max(pu.unsigned_area())
         .max(f64::MIN_POSITIVE);
-    let oracle_step = extent([lower, upper]) * 2f64.powi(-31);
+    let oracle_step = extent([lower, upper]) * ORACLE_STEP_OF_EXTENT;
     let slack = AREA_TOLERANCE * scale
         + ORACLE_GRID_STEPS * oracle_step * (perimeter(lower) + perimeter(upper));
-    for (what, got, want) in [("falling", up, falling), ("rising", down, rising)] {
+    let overlay_area = |regions: &[ColouredPolygon]| regions.iter().map(|r| r.area()).sum::<f64>();
+    let overlay = [
+        overlay_area(&layer.falling),
+        overlay_area(&layer.rising),
+    ];
+    for ((what, got, want), from_overlay) in [("falling", up, falling), ("rising", down, rising)]
+        .into_iter()
+        .zip(overlay)
+    {
         if (got - want).abs() > slack {
-            v.push(format!(
-                "layer {k}: {what} roof shadows cover {got}, geo says {want} (difference {:e} of the slice area)",
+            // Which stage: when the overlay's own regions already differ from geo, the overlay
+            // is at fault; when they agree and the roof does not, triangulation or lifting is.
+            let blame = if (from_overlay - want).abs() > slack {
+                "the overlay's regions differ from geo"
+            } else {
+                "the overlay's regions agree with geo, the roof does not"
+            };
+            v.push(ViolationKind::ShadowTiling, format!(
+                "layer {k}: {what} roof shadows cover {got}, geo says {want}, the overlay's regions {from_overlay} (difference {:e} of the slice area; {blame}; flat triangles left out: {skipped_lower} facing down in the lower plane, {skipped_upper} facing up in the upper plane)",
                 (got - want).abs() / scale
             ));
         }
