@@ -114,7 +114,10 @@ fn generated_stacks_meet_every_invariant() {
         }
     }
     // Only single-slice single-object stacks are rejected (no spacing for a thickness).
-    assert!(rejected * 20 < cases as usize, "{rejected} of {cases} rejected");
+    assert!(
+        rejected * 20 < cases as usize,
+        "{rejected} of {cases} rejected"
+    );
     report_known(cases, &known);
 }
 

@@ -53,7 +53,9 @@ fn peak_memory_grows_linearly_with_the_input() {
         rows.push((size, vertices_total / SEEDS as usize, worst));
     }
     for (size, vertices, worst) in &rows {
-        println!("size {size:>2}: ~{vertices:>6} input vertices, worst {worst:>8.0} heap bytes per vertex");
+        println!(
+            "size {size:>2}: ~{vertices:>6} input vertices, worst {worst:>8.0} heap bytes per vertex"
+        );
     }
     for (size, vertices, worst) in &rows {
         assert!(

@@ -72,7 +72,11 @@ pub fn objects_of(seed: u64) -> usize {
 
 /// The caps of torture case `seed`: flat on even seeds, tents on odd ones.
 pub fn caps_of(seed: u64) -> Caps {
-    if seed % 2 == 0 { Caps::Flat } else { Caps::Tent }
+    if seed % 2 == 0 {
+        Caps::Flat
+    } else {
+        Caps::Tent
+    }
 }
 
 /// The stack of torture case `seed` at `size`, with the recipe of each object.

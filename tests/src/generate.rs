@@ -425,7 +425,11 @@ fn extreme_vertex(ring: &Ring) -> DVec2 {
         .iter()
         .copied()
         .fold(DVec2::splat(f64::NEG_INFINITY), |best, p| {
-            if (p.x, p.y) > (best.x, best.y) { p } else { best }
+            if (p.x, p.y) > (best.x, best.y) {
+                p
+            } else {
+                best
+            }
         })
 }
 
@@ -636,12 +640,7 @@ fn outline(rng: &mut Rng, track: &Track) -> (Vec<Vec<DVec2>>, Option<(DVec2, f64
         (_, false) => {
             let cell = (track.radius / 4.0).max(0.5);
             let cells = &track.cells;
-            let rings = cell_outline(
-                |i, j| cells.contains(&(i, j)),
-                cells,
-                track.centre,
-                cell,
-            );
+            let rings = cell_outline(|i, j| cells.contains(&(i, j)), cells, track.centre, cell);
             // A cell whose eight neighbours are all in the set leaves room for a hole.
             let room = cells
                 .iter()
@@ -656,12 +655,7 @@ fn outline(rng: &mut Rng, track: &Track) -> (Vec<Vec<DVec2>>, Option<(DVec2, f64
         }
         _ => {
             let min_wobble = track.wobble.iter().copied().fold(1.0, f64::min);
-            let ring = star(
-                track.centre,
-                track.radius,
-                &track.wobble,
-                rng.chance(0.3),
-            );
+            let ring = star(track.centre, track.radius, &track.wobble, rng.chance(0.3));
             (vec![ring], Some((track.centre, track.radius * min_wobble)))
         }
     }
@@ -852,7 +846,10 @@ fn touching_hole(rng: &mut Rng, ring: &Ring) -> Ring {
         ring.points[i],
         ring.points[(i + 1) % n],
     );
-    let (a, b) = ((prev - v).normalize_or_zero(), (next - v).normalize_or_zero());
+    let (a, b) = (
+        (prev - v).normalize_or_zero(),
+        (next - v).normalize_or_zero(),
+    );
     let size = 0.3 * (prev - v).length().min((next - v).length());
     let t = rng.range(0.2, 0.4);
     Ring::new(vec![
@@ -991,9 +988,8 @@ mod tests {
             let turns: Vec<f64> = (0..n)
                 .map(|i| orient2d(points[i], points[(i + 1) % n], points[(i + 2) % n]))
                 .collect();
-            non_convex += usize::from(
-                turns.iter().any(|&t| t > 0.0) && turns.iter().any(|&t| t < 0.0),
-            );
+            non_convex +=
+                usize::from(turns.iter().any(|&t| t > 0.0) && turns.iter().any(|&t| t < 0.0));
         }
         assert!(non_convex > 25, "{non_convex}");
     }

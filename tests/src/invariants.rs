@@ -515,10 +515,7 @@ fn shadow_tiling(
     let slack = AREA_TOLERANCE * scale
         + ORACLE_GRID_STEPS * oracle_step * (perimeter(lower) + perimeter(upper));
     let overlay_area = |regions: &[ColouredPolygon]| regions.iter().map(|r| r.area()).sum::<f64>();
-    let overlay = [
-        overlay_area(&layer.falling),
-        overlay_area(&layer.rising),
-    ];
+    let overlay = [overlay_area(&layer.falling), overlay_area(&layer.rising)];
     for ((what, got, want), from_overlay) in [("falling", up, falling), ("rising", down, rising)]
         .into_iter()
         .zip(overlay)

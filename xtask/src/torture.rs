@@ -241,12 +241,8 @@ fn torture(args: &Args) -> i32 {
                     } else {
                         case::run
                     };
-                    let outcome = case::run_with_deadline_using(
-                        runner,
-                        stack.clone(),
-                        config,
-                        args.timeout,
-                    );
+                    let outcome =
+                        case::run_with_deadline_using(runner, stack.clone(), config, args.timeout);
                     if outcome == Outcome::Hang
                         && progress.hung.fetch_add(1, Ordering::Relaxed) + 1 >= MAX_HUNG
                     {
@@ -272,7 +268,9 @@ fn torture(args: &Args) -> i32 {
                 {
                     *slowest = (seconds, seed);
                 }
-                progress.failing.fetch_add(u64::from(failed), Ordering::Relaxed);
+                progress
+                    .failing
+                    .fetch_add(u64::from(failed), Ordering::Relaxed);
                 progress.done.fetch_add(1, Ordering::Relaxed);
             });
         });
@@ -393,9 +391,7 @@ fn caps_flag(config: &Config) -> &'static str {
 /// Writes, shrinks and describes one failure; returns the description.
 fn write_failure(failure: &Failure, args: &Args) -> String {
     let slug = failure.outcome.slug();
-    let input = args
-        .out
-        .join(format!("seed-{}-{slug}.json", failure.seed));
+    let input = args.out.join(format!("seed-{}-{slug}.json", failure.seed));
     let mut text = format!(
         "\n== {} (seed {}, {:?} caps{}) ==\n{}\nrecipes: {:?}\n",
         failure.outcome.class(),
@@ -511,7 +507,14 @@ fn classify_in_child(file: &Path, config: &Config, determinism: bool) -> Option<
     let exe = std::env::current_exe().ok()?;
     let mut command = Command::new(exe);
     command.arg("torture").arg("--classify").arg(file);
-    command.args(["--caps", if config.caps == Caps::Tent { "tent" } else { "flat" }]);
+    command.args([
+        "--caps",
+        if config.caps == Caps::Tent {
+            "tent"
+        } else {
+            "flat"
+        },
+    ]);
     if config.optimise {
         command.arg("--optimise");
     }
@@ -574,11 +577,9 @@ fn classify(file: &Path, args: &Args) -> i32 {
         case::run(&stack, &config)
     };
     let kinds = match &outcome {
-        Outcome::Violations { kinds, .. } => kinds
-            .iter()
-            .map(|k| k.name())
-            .collect::<Vec<_>>()
-            .join(" "),
+        Outcome::Violations { kinds, .. } => {
+            kinds.iter().map(|k| k.name()).collect::<Vec<_>>().join(" ")
+        }
         _ => String::new(),
     };
     println!("{}\n{kinds}", outcome.class());

@@ -87,11 +87,13 @@ pub fn options(args: &BuildArgs) -> Options {
             GreenArg::Mid => GreenHeight::Mid,
             GreenArg::Distance => GreenHeight::Distance,
         },
-        optimise: args.optimise.map(|passes| strata::dihedral::OptimiseOptions {
-            max_passes: passes,
-            lock_contours: !args.optimise_unlocked,
-            ..Default::default()
-        }),
+        optimise: args
+            .optimise
+            .map(|passes| strata::dihedral::OptimiseOptions {
+                max_passes: passes,
+                lock_contours: !args.optimise_unlocked,
+                ..Default::default()
+            }),
         threads: args.threads,
         ..Options::default()
     }
@@ -111,7 +113,11 @@ pub fn mesh_format(output: &Path, format: Option<&str>) -> Result<MeshFormat, Fa
 }
 
 /// Runs the reconstruction with a progress bar on a terminal.
-pub fn reconstruct(input: &Input, options: &Options, quiet: bool) -> Result<Reconstruction, Failure> {
+pub fn reconstruct(
+    input: &Input,
+    options: &Options,
+    quiet: bool,
+) -> Result<Reconstruction, Failure> {
     let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
         let bar = indicatif::ProgressBar::new(0);
         bar.set_style(
@@ -132,13 +138,16 @@ pub fn reconstruct(input: &Input, options: &Options, quiet: bool) -> Result<Reco
     if let Some(bar) = &bar {
         bar.finish_and_clear();
     }
-    result.map_err(|error| {
-        if error.is_input_error() {
-            Failure::BadInput(format!("error: {error}"))
-        } else {
-            Failure::Internal(error.to_string())
-        }
-    })
+    result.map_err(|error| reconstruct_failure(&error))
+}
+
+/// Bad input (exit status 1) or a bug (exit status 2), by what the facade says.
+pub fn reconstruct_failure(error: &strata::ReconstructError) -> Failure {
+    if error.is_input_error() {
+        Failure::BadInput(format!("error: {error}"))
+    } else {
+        Failure::Internal(error.to_string())
+    }
 }
 
 /// What `build` and `demo` write.
@@ -168,15 +177,21 @@ pub fn write_outputs(
             mesh: o.mesh.clone(),
         })
         .collect();
-    strata::io::write_meshes(outputs.mesh, &meshes, outputs.format, &WriteOptions::default())
-        .map_err(|e| Failure::Write(e.to_string()))?;
+    strata::io::write_meshes(
+        outputs.mesh,
+        &meshes,
+        outputs.format,
+        &WriteOptions::default(),
+    )
+    .map_err(|e| Failure::Write(e.to_string()))?;
     if let Some(path) = outputs.report {
         let json = RunReport::new(input_name, units, result).to_json();
         strata::io::write_atomically(path, true, |w| w.write_all(json.as_bytes()))
             .map_err(|e| Failure::Write(e.to_string()))?;
     }
     if let Some(path) = &outputs.picture {
-        let svg = crate::picture::mesh_picture(&meshes);
+        let svg =
+            strata_cli::render::render_svg(&meshes, &strata_cli::render::RenderOptions::default());
         strata::io::write_atomically(path, true, |w| w.write_all(svg.as_bytes()))
             .map_err(|e| Failure::Write(e.to_string()))?;
     }
@@ -204,6 +219,9 @@ fn object_line(object: &ObjectReconstruction, unit: &str) -> String {
         "NOT watertight"
     };
     let bound = match r.alpha_over_8 {
+        // α is set by the input (two nearly touching contours make a thin CDT triangle), so it
+        // can be tiny; keep its digits visible.
+        Some(b) if b < 0.01 => format!(" (α/8 = {b:.1e}°)"),
         Some(b) => format!(" (α/8 = {b:.2}°)"),
         None => String::new(),
     };
@@ -236,6 +254,25 @@ pub fn run(args: &BuildArgs, out: &mut impl Write) -> Result<(), Failure> {
         },
     )?;
     if !args.quiet {
+        let repaired = input.notes.len()
+            + result
+                .objects
+                .iter()
+                .map(|o| o.report.repairs.len())
+                .sum::<usize>();
+        writeln!(
+            out,
+            "{}: {}, {} object(s)",
+            args.input.display(),
+            crate::check::format_name(input.format),
+            result.objects.len()
+        )?;
+        if repaired > 0 {
+            writeln!(
+                out,
+                "  note: {repaired} contour repair(s) (the report lists them; so does `strata check`)"
+            )?;
+        }
         print_summary(out, &result, input.stack.units.as_deref())?;
         writeln!(
             out,

@@ -24,15 +24,14 @@ pub struct CheckArgs {
     pub all_repairs: bool,
 }
 
-/// Reads `args.input`, and prints its summary and repairs to `out`.
+/// Reads `args.input` (JSON or RTSTRUCT, by content), normalises every slice as `build` would,
+/// and prints the summary and every repair to `out`.
 pub fn run(args: &CheckArgs, out: &mut impl Write) -> Result<(), Failure> {
-    let read = strata::io::read_contours_json(&args.input)
-        .map_err(|error| Failure::BadInput(format!("error: {error}")))?;
-    let summary = StackSummary::of(&read.stack);
-    // The reader's repairs for now; the facade's normalisation repairs (rings merged, spikes
-    // removed, rings that vanish under the even-odd rule) join this list once it reports them.
-    let notes: Vec<RepairNote> = read.repairs.iter().map(RepairNote::from).collect();
-    print_summary(out, &args.input, &summary)?;
+    let input = crate::input::read_input(&args.input, &[])?;
+    let summary = StackSummary::of(&input.stack);
+    let mut notes = input.notes;
+    notes.extend(normalisation_notes(&input.stack)?);
+    print_summary(out, &args.input, input.format, &summary)?;
     let limit = if args.all_repairs {
         usize::MAX
     } else {
@@ -40,6 +39,38 @@ pub fn run(args: &CheckArgs, out: &mut impl Write) -> Result<(), Failure> {
     };
     print_repairs(out, &notes, limit)?;
     Ok(())
+}
+
+/// The input format in words.
+pub fn format_name(format: strata::io::ContourFormat) -> &'static str {
+    match format {
+        strata::io::ContourFormat::Json => "strata-contours/1",
+        strata::io::ContourFormat::Dicom => "DICOM RTSTRUCT",
+    }
+}
+
+/// What normalisation (quantising to the object's grid, the even-odd rule) repairs or drops.
+fn normalisation_notes(stack: &ContourStack) -> Result<Vec<RepairNote>, Failure> {
+    let per_object = strata::normalisation_repairs(stack, &strata::Options::default())
+        .map_err(|e| crate::build::reconstruct_failure(&e))?;
+    let mut notes = Vec::new();
+    for (index, ((name, repairs), object)) in per_object.iter().zip(&stack.objects).enumerate() {
+        for repair in repairs {
+            let z = object.slices.get(repair.slice).map(|s| s.z);
+            let mut location = Location::object(index, name).with_slice(repair.slice, z);
+            location.contour = repair.ring;
+            notes.push(RepairNote {
+                location,
+                outcome: if repair.dropped {
+                    Outcome::Rejected
+                } else {
+                    Outcome::Repaired
+                },
+                what: repair.what.clone(),
+            });
+        }
+    }
+    Ok(notes)
 }
 
 /// One line of the "repaired or rejected" report.
@@ -237,7 +268,12 @@ fn spacing_text(spacing: Option<Spacing>, unit: &str) -> String {
 }
 
 /// Prints the summary table.
-pub fn print_summary(out: &mut impl Write, input: &Path, summary: &StackSummary) -> io::Result<()> {
+pub fn print_summary(
+    out: &mut impl Write,
+    input: &Path,
+    format: strata::io::ContourFormat,
+    summary: &StackSummary,
+) -> io::Result<()> {
     let unit = summary
         .units
         .as_deref()
@@ -246,8 +282,9 @@ pub fn print_summary(out: &mut impl Write, input: &Path, summary: &StackSummary)
     let units = summary.units.as_deref().unwrap_or("not given");
     writeln!(
         out,
-        "{}: valid strata-contours/1 (units: {units})\n",
-        input.display()
+        "{}: valid {} (units: {units})\n",
+        input.display(),
+        format_name(format)
     )?;
     let total = |f: fn(&ObjectSummary) -> usize| summary.objects.iter().map(f).sum::<usize>();
     writeln!(out, "  objects        {}", summary.objects.len())?;

@@ -28,7 +28,7 @@ pub fn read_input(path: &Path, rois: &[String]) -> Result<Input, Failure> {
         .and_then(|f| f.take(SNIFF_BYTES as u64).read_to_end(&mut head))
         .map_err(|e| {
             Failure::BadInput(format!(
-                "error: cannot read {}: {e}\n  help: check the path and that the file is readable",
+                "error: {}: cannot read the file: {e}\n  help: check the path and that the file is readable",
                 path.display()
             ))
         })?;
@@ -93,7 +93,11 @@ fn select_objects(
         .iter()
         .find(|name| !stack.objects.iter().any(|o| &o.name == *name))
     {
-        let names: Vec<String> = stack.objects.iter().map(|o| format!("{:?}", o.name)).collect();
+        let names: Vec<String> = stack
+            .objects
+            .iter()
+            .map(|o| format!("{:?}", o.name))
+            .collect();
         return Err(Failure::BadInput(format!(
             "error: {}: no object named {missing:?}\n  help: the objects are {}",
             path.display(),

@@ -3,7 +3,7 @@
 use std::io::Write;
 use std::path::PathBuf;
 
-use strata::core::{RegionTriangulation, RegionTriangle};
+use strata::core::{RegionTriangle, RegionTriangulation};
 use strata::stcc::svg::{Marks, SvgStyle, render_layer};
 use strata::{LayerInspection, Options};
 
@@ -50,13 +50,8 @@ pub fn run(args: &InspectArgs, out: &mut impl Write) -> Result<(), Failure> {
             names.join(", ")
         ))
     })?;
-    let inspection = strata::inspect_layer(object, args.layer, &Options::default()).map_err(|e| {
-        if e.is_input_error() {
-            Failure::BadInput(format!("error: {e}"))
-        } else {
-            Failure::Internal(e.to_string())
-        }
-    })?;
+    let inspection = strata::inspect_layer(object, args.layer, &Options::default())
+        .map_err(|e| crate::build::reconstruct_failure(&e))?;
     let svg = draw(&inspection);
     strata::io::write_atomically(&args.output, true, |w| w.write_all(svg.as_bytes()))
         .map_err(|e| Failure::Write(e.to_string()))?;
@@ -86,7 +81,12 @@ pub fn draw(inspection: &LayerInspection) -> String {
             .iter()
             .map(|w| [w.start.position, w.end.position])
             .collect(),
-        junctions: inspection.overlay.junctions.iter().map(|j| j.position).collect(),
+        junctions: inspection
+            .overlay
+            .junctions
+            .iter()
+            .map(|j| j.position)
+            .collect(),
     };
     let (t1, t2) = (merge(&inspection.t1), merge(&inspection.t2));
     render_layer(
@@ -105,10 +105,11 @@ fn merge(regions: &[RegionTriangulation]) -> RegionTriangulation {
     for region in regions {
         let offset = all.vertices.len() as u32;
         all.vertices.extend_from_slice(&region.vertices);
-        all.triangles.extend(region.triangles.iter().map(|t| RegionTriangle {
-            vertices: t.vertices.map(|v| v + offset),
-            boundary: t.boundary,
-        }));
+        all.triangles
+            .extend(region.triangles.iter().map(|t| RegionTriangle {
+                vertices: t.vertices.map(|v| v + offset),
+                boundary: t.boundary,
+            }));
     }
     all
 }

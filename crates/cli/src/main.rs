@@ -3,7 +3,11 @@
 //! Exit status: 0 when the command succeeded, 1 when the input (a file or the command line) is
 //! bad, 2 on an internal error (a bug) or when the output cannot be written.
 
+mod build;
 mod check;
+mod demo;
+mod input;
+mod inspect;
 
 use std::io::Write;
 use std::process::ExitCode;
@@ -20,7 +24,7 @@ const EXIT_INTERNAL: u8 = 2;
 #[command(
     name = "strata",
     version,
-    after_help = "Example:\n  strata check fixtures/y-branch.json    validate a contour stack and summarise it\n\nExit status: 0 ok, 1 bad input, 2 internal error."
+    after_help = "Examples:\n  strata demo                                       reconstruct the shipped demo into strata-demo/\n  strata build fixtures/y-branch.json -o y.glb      reconstruct a contour file\n  strata check fixtures/y-branch.json               validate a contour stack and summarise it\n\nExit status: 0 ok, 1 bad input, 2 internal error."
 )]
 struct Cli {
     #[command(subcommand)]
@@ -29,6 +33,18 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Reconstruct every object of a contour file and write one mesh file.
+    ///
+    /// Reads strata-contours/1 JSON or DICOM RTSTRUCT (by content), prints one line per object
+    /// (triangles, watertight, volume, minimum dihedral angle against the paper's α/8 bound,
+    /// time) and optionally writes the full report as JSON and a picture.
+    Build(build::BuildArgs),
+    /// Run the whole pipeline on a shipped stack (a bifurcating vessel with a lumen, 48 slices).
+    ///
+    /// Needs no input file; writes the mesh, the report and a picture into a folder.
+    Demo(demo::DemoArgs),
+    /// Draw one layer's overlay and STCC triangulation (the paper's Fig. 1-3) as SVG.
+    Inspect(inspect::InspectArgs),
     /// Validate a contour file and summarise it.
     ///
     /// Prints objects, slices, contours, vertices, bounding box, slice spacing, and what was
@@ -51,6 +67,10 @@ pub enum Failure {
     BadInput(String),
     /// The output could not be written (exit status 2).
     Output(std::io::Error),
+    /// An output file could not be written; the message names it (exit status 2).
+    Write(String),
+    /// A bug: something the library guarantees did not hold (exit status 2).
+    Internal(String),
 }
 
 impl From<std::io::Error> for Failure {
@@ -63,6 +83,9 @@ fn run(cli: &Cli) -> Result<(), Failure> {
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
     match &cli.command {
+        Command::Build(args) => build::run(args, &mut out)?,
+        Command::Demo(args) => demo::run(args, &mut out)?,
+        Command::Inspect(args) => inspect::run(args, &mut out)?,
         Command::Check(args) => check::run(args, &mut out)?,
         Command::Render(args) => {
             use strata_cli::render::command::{RenderFailure, run};
@@ -117,6 +140,19 @@ fn main() -> ExitCode {
         }
         Ok(Err(Failure::Output(error))) => {
             eprintln!("strata: cannot write the output: {error}");
+            ExitCode::from(EXIT_INTERNAL)
+        }
+        Ok(Err(Failure::Write(message))) => {
+            eprintln!("strata: cannot write the output: {message}");
+            ExitCode::from(EXIT_INTERNAL)
+        }
+        Ok(Err(Failure::Internal(message))) => {
+            eprintln!(
+                "strata: internal error: {message}\n\
+                 This is a bug in strata, not a problem with your input. Please report it at {}/issues \
+                 with the command line and, if you can, the input file.",
+                env!("CARGO_PKG_REPOSITORY")
+            );
             ExitCode::from(EXIT_INTERNAL)
         }
         // The panic hook has already said what happened.

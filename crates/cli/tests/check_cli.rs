@@ -133,10 +133,11 @@ fn help_has_an_example() {
     for args in [&["--help"][..], &["check", "--help"]] {
         let output = strata(args);
         assert_eq!(output.status.code(), Some(0));
+        let help = text(&output.stdout);
+        assert!(help.contains("Example"), "{help}");
         assert!(
-            text(&output.stdout).contains("Example:\n  strata check fixtures/y-branch.json"),
-            "{}",
-            text(&output.stdout)
+            help.contains("\n  strata check fixtures/y-branch.json"),
+            "{help}"
         );
     }
 }

@@ -28,9 +28,29 @@ pub enum AtomicStep {
     Rename,
 }
 
+impl std::fmt::Display for AtomicStep {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            AtomicStep::CreateTemporary => "cannot create a file in its folder",
+            AtomicStep::Write => "writing failed",
+            AtomicStep::Sync => "flushing to disk failed",
+            AtomicStep::Rename => "cannot put the finished file in place",
+        })
+    }
+}
+
+/// The operating system's words for `error`, without the temporary file's path that some
+/// errors carry (the user never named that file).
+fn os_message(error: &io::Error) -> String {
+    match error.raw_os_error() {
+        Some(code) => io::Error::from_raw_os_error(code).to_string(),
+        None => error.to_string(),
+    }
+}
+
 /// An atomic write that did not happen. The target is as it was before the call.
 #[derive(Debug, Error)]
-#[error("cannot write {}: {step:?} failed: {source}", path.display())]
+#[error("{}: {step}: {}", path.display(), os_message(source))]
 pub struct AtomicWriteError {
     /// The target path.
     pub path: PathBuf,

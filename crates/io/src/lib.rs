@@ -36,8 +36,8 @@ mod sniff;
 pub use dicom::{
     DicomError, RoiSelection, RtstructRead, SkipReason, SkippedItem, parse_rtstruct, read_rtstruct,
 };
-pub use sniff::{ContourFormat, SNIFF_BYTES, sniff_contour_format};
 pub use mesh_read::{
     MeshInputFormat, MeshReadError, MeshReadErrorKind, Place, parse_meshes, read_meshes,
     sniff_mesh_format,
 };
+pub use sniff::{ContourFormat, SNIFF_BYTES, sniff_contour_format};

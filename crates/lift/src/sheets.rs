@@ -73,7 +73,9 @@ pub fn separate_sheets(mesh: &mut TriMesh) -> SheetSeparation {
         if count > 1 {
             let position = mesh.positions[v as usize];
             let class = mesh.classes[v as usize];
-            let copies: Vec<u32> = (1..count).map(|_| mesh.push_vertex(position, class)).collect();
+            let copies: Vec<u32> = (1..count)
+                .map(|_| mesh.push_vertex(position, class))
+                .collect();
             for (&(t, corner), &fan) in incident[v as usize].iter().zip(&labels) {
                 if fan > 0 {
                     mesh.triangles[t as usize][corner as usize] = copies[fan - 1];

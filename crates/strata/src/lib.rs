@@ -353,6 +353,28 @@ pub fn inspect_layer(
     })
 }
 
+/// What normalisation repairs in each object of `stack` (object name, repairs), without
+/// reconstructing anything: what `strata check` lists.
+pub fn normalisation_repairs(
+    stack: &ContourStack,
+    options: &Options,
+) -> Result<Vec<(String, Vec<RepairReport>)>, ReconstructError> {
+    stack.validate(&options.limits)?;
+    stack
+        .objects
+        .iter()
+        .map(|object| {
+            object::normalisation_repairs(object, options)
+                .map(|repairs| (object.name.clone(), repairs))
+                .map_err(|(place, source)| ReconstructError::Stage {
+                    object: object.name.clone(),
+                    place,
+                    source,
+                })
+        })
+        .collect()
+}
+
 /// Median spacing between consecutive slices over the whole stack.
 fn stack_median_spacing(stack: &ContourStack) -> Option<f64> {
     let mut gaps: Vec<f64> = stack

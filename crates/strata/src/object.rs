@@ -11,7 +11,7 @@ use strata_core::{
 use strata_lift::{LayerPatch, LayerSpec, LiftOptions, MeshAssembler};
 use strata_overlay::{normalise_slice, overlay_layer};
 
-use crate::report::{self, LayerReport, StageTimes};
+use crate::report::{self, LayerReport, RepairReport, StageTimes};
 use crate::{Caps, Diagnostics, ObjectReconstruction, Options, Place, StageError};
 
 type StageResult<T> = Result<T, (Place, StageError)>;
@@ -162,6 +162,31 @@ pub(crate) fn reconstruct_object(
         report,
         diagnostics,
     })
+}
+
+/// Normalises every slice of `object` (quantising, merging repeated points, resolving
+/// self-intersections and overlaps by the even-odd rule) and returns what that repaired.
+pub(crate) fn normalisation_repairs(
+    object: &ContourObject,
+    options: &Options,
+) -> StageResult<Vec<RepairReport>> {
+    let grid = strata_overlay::choose_grid(object, &options.overlay)
+        .map_err(|e| (Place::Object, e.into()))?;
+    let per_slice = object
+        .slices
+        .par_iter()
+        .enumerate()
+        .map(|(k, s)| {
+            let slice = normalise_slice(s, &grid, &options.overlay)
+                .map_err(|e| (Place::Slice(k), e.into()))?;
+            Ok(slice
+                .repairs
+                .iter()
+                .map(|r| report::repair_report(k, r))
+                .collect::<Vec<_>>())
+        })
+        .collect::<StageResult<Vec<_>>>()?;
+    Ok(per_slice.into_iter().flatten().collect())
 }
 
 /// Normalises every slice and overlays every layer to the split fixpoint, then triangulates

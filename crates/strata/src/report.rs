@@ -122,6 +122,8 @@ pub struct RepairReport {
     pub ring: Option<usize>,
     /// What was done.
     pub what: String,
+    /// True when the ring was left out (it encloses no area), false when it was changed and kept.
+    pub dropped: bool,
 }
 
 /// Dihedral angles of a mesh in degrees (the optimiser's before / after).
@@ -299,6 +301,7 @@ pub(crate) fn repair_report(slice: usize, repair: &Repair) -> RepairReport {
         slice,
         ring: repair.ring,
         what,
+        dropped: matches!(repair.kind, RepairKind::Vanished),
     }
 }
 

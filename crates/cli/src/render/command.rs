@@ -1,7 +1,6 @@
 //! `strata render MESH -o view.svg|view.png`: a shaded picture of a mesh file, and optionally
 //! a histogram of its dihedral angles.
 
-use std::fs::{self, File};
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 
@@ -184,45 +183,9 @@ fn file_name(path: &Path) -> String {
     )
 }
 
-/// Writes `bytes` to a temporary file beside `path`, syncs it and renames it over `path`, so
-/// that a failure leaves no half-written picture (and any old file untouched).
-///
-/// A stand-in for strata-io's atomic writer, which replaces it once both are merged.
-pub fn write_atomically(path: &Path, bytes: &[u8]) -> io::Result<()> {
-    let name = path.file_name().ok_or_else(|| {
-        io::Error::new(
-            io::ErrorKind::InvalidInput,
-            format!("{} names no file", path.display()),
-        )
-    })?;
-    let directory = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let mut attempt = 0u32;
-    let (temporary, mut file) = loop {
-        let candidate = directory.join(format!(
-            ".{}.{}-{attempt}.tmp",
-            name.to_string_lossy(),
-            std::process::id()
-        ));
-        match File::create_new(&candidate) {
-            Ok(file) => break (candidate, file),
-            Err(e) if e.kind() == io::ErrorKind::AlreadyExists && attempt < 100 => attempt += 1,
-            Err(e) => {
-                return Err(io::Error::new(e.kind(), format!("{}: {e}", path.display())));
-            }
-        }
-    };
-    let written = (|| {
-        file.write_all(bytes)?;
-        file.sync_all()?;
-        drop(file);
-        fs::rename(&temporary, path)
-    })();
-    if let Err(e) = written {
-        let _ = fs::remove_file(&temporary);
-        return Err(io::Error::new(e.kind(), format!("{}: {e}", path.display())));
-    }
-    Ok(())
+/// Writes `bytes` atomically (temporary sibling, then rename), so a failure leaves no
+/// half-written picture and any old file untouched.
+fn write_atomically(path: &Path, bytes: &[u8]) -> io::Result<()> {
+    strata::io::write_atomically(path, true, |w| w.write_all(bytes))
+        .map_err(|e| io::Error::new(e.source.kind(), e.to_string()))
 }

@@ -197,7 +197,7 @@ pub enum MeshProblem {
 #[derive(Debug, Error)]
 pub enum WriteError {
     /// A mesh breaks a rule every writer relies on; nothing was written.
-    #[error("cannot write {}: object {name:?} (#{object}): {problem}", path.display())]
+    #[error("{}: object {name:?} (#{object}): {problem}", path.display())]
     InvalidMesh {
         /// The target path.
         path: PathBuf,
@@ -209,7 +209,7 @@ pub enum WriteError {
         problem: MeshProblem,
     },
     /// The meshes do not fit the format's size fields; nothing was written.
-    #[error("cannot write {}: {what} exceeds what {format} can hold", path.display())]
+    #[error("{}: {what} exceeds what {format} can hold", path.display())]
     TooLarge {
         /// The target path.
         path: PathBuf,
