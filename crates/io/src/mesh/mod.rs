@@ -2,7 +2,7 @@
 //!
 //! [`write_meshes`] checks every mesh, then encodes all of them into one file through
 //! [`write_atomically`](crate::write_atomically), so a failure never leaves a half-written file.
-//! Each format lives in its own module; `docs/FORMATS-output.md` describes what each file holds.
+//! Each format lives in its own module; `docs/FORMATS.md` describes what each file holds.
 
 mod glb;
 mod obj;
