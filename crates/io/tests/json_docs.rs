@@ -17,6 +17,8 @@ fn json_examples_read() {
         .split("```json\n")
         .skip(1)
         .map(|rest| rest.split("```").next().unwrap_or_default())
+        // The report example (`strata-report/1`) is not contour input.
+        .filter(|block| !block.contains("\"strata-report/1\""))
         .collect();
     assert!(blocks.len() >= 2, "expected the two form examples");
     for block in blocks {
