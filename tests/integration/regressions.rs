@@ -131,8 +131,8 @@ fn fuzz_regressions_replay_cleanly() {
 // One test per open bug (see strata_tests::known::OPEN_BUGS and docs/QUALITY.md, "Torture
 // suite"). Each runs its fixture under every configuration and asserts that it passes.
 
+/// Fixed: single-coloured single-triangle regions now get a green incentre, so the roof is a tent.
 #[test]
-#[ignore = "issue: a lone triangle next to an empty slice gets a flat roof: zero-thickness fold, zero volume (stcc/lift)"]
 fn lone_triangle_slice_has_a_flat_roof_and_zero_volume() {
     assert_passes("lone-triangle-slice-has-a-flat-roof-and-zero-volume.json");
 }

@@ -63,7 +63,7 @@ impl Config {
 
 /// Objects in torture case `seed`: mostly one to three, every 64th case six to fifteen.
 pub fn objects_of(seed: u64) -> usize {
-    if seed % 64 == 0 {
+    if seed.is_multiple_of(64) {
         6 + (seed / 64 % 10) as usize
     } else {
         1 + (seed % 3) as usize
@@ -72,7 +72,7 @@ pub fn objects_of(seed: u64) -> usize {
 
 /// The caps of torture case `seed`: flat on even seeds, tents on odd ones.
 pub fn caps_of(seed: u64) -> Caps {
-    if seed % 2 == 0 {
+    if seed.is_multiple_of(2) {
         Caps::Flat
     } else {
         Caps::Tent
@@ -203,18 +203,13 @@ fn error_outcome(error: ReconstructError) -> Outcome {
     // Only a stack that gives an object no thickness at all is really unbuildable; every other
     // error on valid input (even one the library blames on the input, like splits that do not
     // settle) is a failure to class.
-    if matches!(
-        error,
-        ReconstructError::Stage {
-            source: StageError::NoThickness,
-            ..
-        }
-    ) {
+    if matches!(&error, ReconstructError::Stage { source, .. } if matches!(**source, StageError::NoThickness))
+    {
         return Outcome::Rejected(message);
     }
     let class = match &error {
         ReconstructError::Stage { source, .. } => {
-            let stage = match source {
+            let stage = match &**source {
                 StageError::Overlay(_) => "overlay",
                 StageError::Stcc { .. } => "stcc",
                 StageError::Lift(_) => "lift",
@@ -222,7 +217,7 @@ fn error_outcome(error: ReconstructError) -> Outcome {
                 StageError::SplitsDidNotSettle { .. } => "splits",
                 StageError::NoThickness => "thickness",
             };
-            let detail = match source {
+            let detail = match &**source {
                 StageError::Stcc { source, .. } => source.to_string(),
                 other => other.to_string(),
             };

@@ -23,23 +23,6 @@ pub struct OpenBug {
 
 /// Every open bug.
 pub const OPEN_BUGS: &[OpenBug] = &[
-    // A slice component that is a single triangle, next to a slice where it is absent, gives a
-    // falling or rising region that is one single-coloured triangle; STCC leaves such a region
-    // without a Steiner point (docs/QUALITY.md, "the cases the paper misses"), so its roof lies
-    // flat in the slice plane, on top of the cap or of the neighbouring layer's flat roof: a
-    // fold of zero thickness (and zero volume when the object is nothing else).
-    OpenBug {
-        fixture: "lone-triangle-slice-has-a-flat-roof-and-zero-volume.json",
-        class: "non-positive-volume",
-        detail: "",
-        stage: "stcc (single-coloured single-triangle regions stay flat) / lift",
-    },
-    OpenBug {
-        fixture: "lone-triangle-slice-has-a-flat-roof-and-zero-volume.json",
-        class: "self-intersection",
-        detail: "a fold of zero thickness",
-        stage: "stcc (single-coloured single-triangle regions stay flat) / lift",
-    },
     // A figure-eight ring (a contour through one point twice) between two triangles: one edge
     // keeps three or more triangles after sheet separation.
     OpenBug {

@@ -172,8 +172,8 @@ pub enum ReconstructError {
         object: String,
         /// Where.
         place: Place,
-        /// Why.
-        source: StageError,
+        /// Why (boxed: stage errors carry geometry and would make every `Result` large).
+        source: Box<StageError>,
     },
     /// `inspect_layer` was asked for a layer the object does not have.
     #[error("object {object:?} has {layers} layer(s) (0 to {}); there is no layer {layer}", layers.saturating_sub(1))]
@@ -198,15 +198,14 @@ pub enum ReconstructError {
 impl ReconstructError {
     /// True when the input is at fault (bad data), false for an internal failure.
     pub fn is_input_error(&self) -> bool {
-        matches!(
-            self,
-            ReconstructError::Input(_)
-                | ReconstructError::NoSuchLayer { .. }
-                | ReconstructError::Stage {
-                    source: StageError::SplitsDidNotSettle { .. } | StageError::NoThickness,
-                    ..
-                }
-        )
+        match self {
+            ReconstructError::Input(_) | ReconstructError::NoSuchLayer { .. } => true,
+            ReconstructError::Stage { source, .. } => matches!(
+                **source,
+                StageError::SplitsDidNotSettle { .. } | StageError::NoThickness
+            ),
+            ReconstructError::Threads { .. } => false,
+        }
     }
 }
 
@@ -302,7 +301,7 @@ fn run(
                 |(place, source)| ReconstructError::Stage {
                     object: object.name.clone(),
                     place,
-                    source,
+                    source: Box::new(source),
                 },
             )
         })
@@ -348,7 +347,7 @@ pub fn inspect_layer(
         ReconstructError::Stage {
             object: object.name.clone(),
             place,
-            source,
+            source: Box::new(source),
         }
     })
 }
@@ -369,7 +368,7 @@ pub fn normalisation_repairs(
                 .map_err(|(place, source)| ReconstructError::Stage {
                     object: object.name.clone(),
                     place,
-                    source,
+                    source: Box::new(source),
                 })
         })
         .collect()
