@@ -1,5 +1,6 @@
 //! `cargo xtask`: project automation. Run `cargo xtask help` for the list of tasks.
 
+mod docs;
 mod fixtures;
 mod fuzz;
 mod torture;
@@ -22,6 +23,35 @@ fn main() -> ExitCode {
             }
             Err(error) => {
                 eprintln!("error: cannot write the fixtures: {error}");
+                ExitCode::FAILURE
+            }
+        },
+        ["docs"] => match docs::write(&repo_root()) {
+            Ok(paths) => {
+                for path in &paths {
+                    println!("wrote {}", path.display());
+                }
+                ExitCode::SUCCESS
+            }
+            Err(error) => {
+                eprintln!("error: cannot make the README pictures: {error}");
+                ExitCode::FAILURE
+            }
+        },
+        ["docs", "--check"] => match docs::stale(&repo_root()) {
+            Ok(stale) if stale.is_empty() => {
+                println!("README pictures are up to date");
+                ExitCode::SUCCESS
+            }
+            Ok(stale) => {
+                for path in &stale {
+                    eprintln!("stale: {}", path.display());
+                }
+                eprintln!("run `cargo xtask docs` to regenerate them");
+                ExitCode::FAILURE
+            }
+            Err(error) => {
+                eprintln!("error: cannot make the README pictures: {error}");
                 ExitCode::FAILURE
             }
         },
@@ -57,13 +87,18 @@ fn main() -> ExitCode {
     }
 }
 
+/// The repository's root directory.
+fn repo_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
 /// The repository's `fixtures/` directory.
 fn fixtures_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../fixtures")
+    repo_root().join("fixtures")
 }
 
 fn print_help() {
     println!(
-        "cargo xtask <task>\n\ntasks:\n  help                this list\n  fixtures            regenerate fixtures/*.json and fixtures/bad/ from xtask/src/fixtures.rs\n  fixtures --check    fail if the committed fixtures differ from what the generator makes\n  fuzz --seconds T    run the fuzz targets (readers, whole pipeline) [--engine auto|libfuzzer|replay] [--target NAME]\n  torture --cases N --seed S [--size K] [--optimise] [--jobs J] [--timeout SECS] [--out DIR] [--no-shrink]\n                      the whole pipeline on generated hard stacks, failures shrunk\n  torture --replay FILE [--caps flat|tent] [--optimise]\n                      replay one stack (a shrunk failure)"
+        "cargo xtask <task>\n\ntasks:\n  help                this list\n  fixtures            regenerate fixtures/*.json and fixtures/bad/ from xtask/src/fixtures.rs\n  fixtures --check    fail if the committed fixtures differ from what the generator makes\n  docs                regenerate the README pictures in docs/images/ from xtask/src/docs.rs\n  docs --check        fail if the committed pictures differ from what the generator makes\n  fuzz --seconds T    run the fuzz targets (readers, whole pipeline) [--engine auto|libfuzzer|replay] [--target NAME]\n  torture --cases N --seed S [--size K] [--optimise] [--jobs J] [--timeout SECS] [--out DIR] [--no-shrink]\n                      the whole pipeline on generated hard stacks, failures shrunk\n  torture --replay FILE [--caps flat|tent] [--optimise]\n                      replay one stack (a shrunk failure)"
     );
 }

@@ -3,9 +3,7 @@
 use std::io::Write;
 use std::path::PathBuf;
 
-use strata::core::{RegionTriangle, RegionTriangulation};
-use strata::stcc::svg::{Marks, SvgStyle, render_layer};
-use strata::{LayerInspection, Options};
+use strata::Options;
 
 use crate::Failure;
 use crate::input::read_input;
@@ -52,7 +50,7 @@ pub fn run(args: &InspectArgs, out: &mut impl Write) -> Result<(), Failure> {
     })?;
     let inspection = strata::inspect_layer(object, args.layer, &Options::default())
         .map_err(|e| crate::build::reconstruct_failure(&e))?;
-    let svg = draw(&inspection);
+    let svg = strata_cli::layer::layer_svg(&inspection);
     strata::io::write_atomically(&args.output, true, |w| w.write_all(svg.as_bytes()))
         .map_err(|e| Failure::Write(e.to_string()))?;
     let o = &inspection.overlay;
@@ -70,46 +68,4 @@ pub fn run(args: &InspectArgs, out: &mut impl Write) -> Result<(), Failure> {
         args.output.display()
     )?;
     Ok(())
-}
-
-/// The layer's T1 and T2 panels with walls and junctions marked.
-pub fn draw(inspection: &LayerInspection) -> String {
-    let marks = Marks {
-        walls: inspection
-            .overlay
-            .walls
-            .iter()
-            .map(|w| [w.start.position, w.end.position])
-            .collect(),
-        junctions: inspection
-            .overlay
-            .junctions
-            .iter()
-            .map(|j| j.position)
-            .collect(),
-    };
-    let (t1, t2) = (merge(&inspection.t1), merge(&inspection.t2));
-    render_layer(
-        &[("T1 (constrained Delaunay)", &t1), ("T2 (STCC)", &t2)],
-        &marks,
-        &SvgStyle {
-            panel_width: 500.0,
-            ..SvgStyle::default()
-        },
-    )
-}
-
-/// The regions of a layer as one triangulation, for drawing (they are disjoint).
-fn merge(regions: &[RegionTriangulation]) -> RegionTriangulation {
-    let mut all = RegionTriangulation::default();
-    for region in regions {
-        let offset = all.vertices.len() as u32;
-        all.vertices.extend_from_slice(&region.vertices);
-        all.triangles
-            .extend(region.triangles.iter().map(|t| RegionTriangle {
-                vertices: t.vertices.map(|v| v + offset),
-                boundary: t.boundary,
-            }));
-    }
-    all
 }
