@@ -152,3 +152,28 @@ fn named_meshes(result: &Reconstruction) -> Vec<NamedMesh> {
         })
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn generation_is_deterministic() {
+        let root = crate::repo_root();
+        let (a, b) = (generate(&root), generate(&root));
+        let (a, b) = (
+            a.expect("the pictures are made"),
+            b.expect("the pictures are made"),
+        );
+        assert_eq!(a.len(), 4);
+        assert_eq!(a.len(), b.len());
+        for (a, b) in a.iter().zip(&b) {
+            assert_eq!(a.path, b.path);
+            assert!(
+                a.bytes == b.bytes,
+                "{} differs between runs",
+                a.path.display()
+            );
+        }
+    }
+}
