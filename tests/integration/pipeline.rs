@@ -96,7 +96,7 @@ fn generated_stacks_meet_every_invariant() {
     let cases: u64 = std::env::var("STRATA_GENERATED_CASES")
         .ok()
         .and_then(|v| v.parse().ok())
-        .unwrap_or(300);
+        .unwrap_or(500);
     let mut rejected = 0;
     let mut known = BTreeMap::new();
     for seed in 0..cases {
