@@ -41,6 +41,11 @@ pub struct BuildArgs {
     /// contains every input contour edge; the report says so).
     #[arg(long, requires = "optimise")]
     pub optimise_unlocked: bool,
+    /// With --optimise: the target angle γ in degrees; only edges sharper than this get a
+    /// Steiner point (default 120: creases where the surface turns by more than 60°).
+    #[arg(long, value_name = "DEGREES", requires = "optimise", default_value_t = 120.0,
+          value_parser = parse_target_angle)]
+    pub optimise_target: f64,
     /// Only these objects (ROI names in RTSTRUCT, object names in JSON); repeatable.
     #[arg(long = "roi", value_name = "NAME")]
     pub rois: Vec<String>,
@@ -74,6 +79,18 @@ pub enum GreenArg {
     Mid,
     /// By distance to the lower and upper contour (smoother; no Theorem 3 bound).
     Distance,
+}
+
+/// `--optimise-target`: an angle strictly between 0 and 180 degrees.
+fn parse_target_angle(text: &str) -> Result<f64, String> {
+    let degrees: f64 = text
+        .parse()
+        .map_err(|_| format!("{text:?} is not a number of degrees"))?;
+    if degrees > 0.0 && degrees < 180.0 {
+        Ok(degrees)
+    } else {
+        Err(format!("{degrees} is not between 0 and 180 degrees"))
+    }
 }
 
 /// The reconstruction options `args` ask for.

@@ -273,7 +273,16 @@ fn bad_input_exits_1_and_writes_nothing() {
         assert!(stderr.contains("\n  help: "), "{input}: {stderr}");
         assert!(run.stdout.is_empty(), "{input}");
     }
-    let cases: [&[&str]; 5] = [
+    let cases: [&[&str]; 6] = [
+        &[
+            "build",
+            &fixture("cube.json"),
+            "-o",
+            "out.glb",
+            "--optimise",
+            "--optimise-target",
+            "200",
+        ],
         &["build", &fixture("cube.json"), "-o", "out.xyz"],
         &[
             "build",
