@@ -1,8 +1,9 @@
 //! Helpers shared by Strata's workspace integration tests and its torture suite: where the
 //! repository is and the fixtures it ships, a seeded generator of hard stacks ([`generate`]),
 //! the brief's invariants as a checker ([`invariants`]), one case run under a deadline and
-//! classed ([`case`]), a shrinker for failing stacks ([`shrink`]), and a deterministic decoder
-//! of arbitrary bytes into small stacks for the fuzzer ([`decode`]).
+//! classed ([`case`]), a shrinker for failing stacks ([`shrink`]), a deterministic decoder
+//! of arbitrary bytes into small stacks for the fuzzer ([`decode`]), and the benchmarks'
+//! synthetic stacks of a chosen size ([`synthetic`]).
 
 pub mod case;
 pub mod decode;
@@ -10,6 +11,7 @@ pub mod generate;
 pub mod invariants;
 pub mod known;
 pub mod shrink;
+pub mod synthetic;
 
 use std::path::PathBuf;
 

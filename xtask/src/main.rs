@@ -1,11 +1,19 @@
 //! `cargo xtask`: project automation. Run `cargo xtask help` for the list of tasks.
 
+mod bench;
 mod fixtures;
 mod fuzz;
 mod torture;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+
+use peak_alloc::PeakAlloc;
+
+/// Counts live and peak heap bytes for `cargo xtask bench` (one relaxed atomic add per
+/// allocation, which the other tasks do not notice).
+#[global_allocator]
+pub(crate) static HEAP: PeakAlloc = PeakAlloc;
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -31,6 +39,10 @@ fn main() -> ExitCode {
                 0 => ExitCode::SUCCESS,
                 code => ExitCode::from(u8::try_from(code).unwrap_or(1)),
             }
+        }
+        ["bench", rest @ ..] => {
+            let rest: Vec<String> = rest.iter().map(|s| s.to_string()).collect();
+            ExitCode::from(u8::try_from(bench::run(&rest)).unwrap_or(1))
         }
         ["torture", rest @ ..] => {
             let rest: Vec<String> = rest.iter().map(|s| s.to_string()).collect();
@@ -64,6 +76,8 @@ fn fixtures_dir() -> PathBuf {
 
 fn print_help() {
     println!(
-        "cargo xtask <task>\n\ntasks:\n  help                this list\n  fixtures            regenerate fixtures/*.json and fixtures/bad/ from xtask/src/fixtures.rs\n  fixtures --check    fail if the committed fixtures differ from what the generator makes\n  fuzz --seconds T    run the fuzz targets (readers, whole pipeline) [--engine auto|libfuzzer|replay] [--target NAME]\n  torture --cases N --seed S [--size K] [--optimise] [--jobs J] [--timeout SECS] [--out DIR] [--no-shrink]\n                      the whole pipeline on generated hard stacks, failures shrunk\n  torture --replay FILE [--caps flat|tent] [--optimise]\n                      replay one stack (a shrunk failure)"
+        "cargo xtask <task>\n\ntasks:\n  help                this list\n  bench [--sizes 10k,30k,100k,300k,1M] [--threads N] [--repeat R] [--optimise] [--shapes blob,branch]
+                      whole-pipeline timings, peak heap and growth exponents on synthetic stacks
+  fixtures            regenerate fixtures/*.json and fixtures/bad/ from xtask/src/fixtures.rs\n  fixtures --check    fail if the committed fixtures differ from what the generator makes\n  fuzz --seconds T    run the fuzz targets (readers, whole pipeline) [--engine auto|libfuzzer|replay] [--target NAME]\n  torture --cases N --seed S [--size K] [--optimise] [--jobs J] [--timeout SECS] [--out DIR] [--no-shrink]\n                      the whole pipeline on generated hard stacks, failures shrunk\n  torture --replay FILE [--caps flat|tent] [--optimise]\n                      replay one stack (a shrunk failure)"
     );
 }
