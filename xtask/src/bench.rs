@@ -172,8 +172,7 @@ fn measure(shape: Shape, stack: &ContourStack, args: &Args) -> Result<Row, Strin
 }
 
 fn exponent(t1: f64, t2: f64, n1: usize, n2: usize) -> Option<f64> {
-    (t1 > 0.0 && t2 > 0.0 && n2 != n1)
-        .then(|| (t2 / t1).ln() / (n2 as f64 / n1 as f64).ln())
+    (t1 > 0.0 && t2 > 0.0 && n2 != n1).then(|| (t2 / t1).ln() / (n2 as f64 / n1 as f64).ln())
 }
 
 fn stages(t: &StageTimes) -> [f64; 7] {
@@ -247,7 +246,10 @@ fn print_stage_growth(rows: &[Row], shapes: &[Shape]) {
             .collect::<Vec<_>>()
             .join(" | ")
     );
-    println!("|--------|-------|{}------:|", "----------:|".repeat(STAGES.len()));
+    println!(
+        "|--------|-------|{}------:|",
+        "----------:|".repeat(STAGES.len())
+    );
     for shape in shapes {
         let of_shape: Vec<&Row> = rows.iter().filter(|r| r.shape == *shape).collect();
         let (Some(first), Some(last)) = (of_shape.first(), of_shape.last()) else {
@@ -296,9 +298,10 @@ pub fn run(args: &[String]) -> i32 {
             "warning: this xtask is a debug build; run `cargo xtask bench` (the alias builds in release)"
         );
     }
-    let threads = args
-        .threads
-        .map_or_else(|| format!("{} (rayon default)", rayon::current_num_threads()), |t| t.to_string());
+    let threads = args.threads.map_or_else(
+        || format!("{} (rayon default)", rayon::current_num_threads()),
+        |t| t.to_string(),
+    );
     println!(
         "strata whole pipeline: best of {} run(s), threads {threads}, optimiser {}, {} core(s) available",
         args.repeat,
