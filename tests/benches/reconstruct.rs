@@ -30,7 +30,7 @@ fn bench(c: &mut Criterion) {
             let stack = synthetic::stack(shape, size);
             group.throughput(Throughput::Elements(stack.vertex_count() as u64));
             group.measurement_time(Duration::from_secs(match size {
-                0..=10_000 => 3,
+                0..=10_000 => 6,
                 10_001..=100_000 => 15,
                 _ => 60,
             }));
