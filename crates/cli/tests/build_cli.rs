@@ -2,9 +2,14 @@
 //! codes, messages, that nothing is written on failure, and that every written mesh, read back
 //! from the file, is a closed manifold containing the input contours.
 
+mod common;
+
+use common::{listing, scratch, strata, text};
+
+const SUITE: &str = "build_cli";
+
 use std::fs;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 use strata::core::checks::check_mesh;
 use strata::core::{ContourStack, NamedMesh};
@@ -13,50 +18,12 @@ fn repo() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
-/// A fresh, empty directory for one test.
-fn scratch(test: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("build_cli")
-        .join(test);
-    let _ = fs::remove_dir_all(&dir);
-    fs::create_dir_all(&dir).expect("test setup");
-    dir
-}
-
-/// Runs `strata` in `dir` with stdin, stdout and stderr piped (so never on a terminal).
-fn strata(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_strata"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("the strata binary runs")
-}
-
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8(bytes.to_vec()).expect("output is UTF-8")
-}
-
 fn fixture(name: &str) -> String {
     repo()
         .join("fixtures")
         .join(name)
         .to_string_lossy()
         .into_owned()
-}
-
-/// The names in `dir`, sorted.
-fn listing(dir: &Path) -> Vec<String> {
-    let mut names: Vec<String> = fs::read_dir(dir)
-        .expect("test setup")
-        .map(|e| {
-            e.expect("test setup")
-                .file_name()
-                .to_string_lossy()
-                .into_owned()
-        })
-        .collect();
-    names.sort();
-    names
 }
 
 fn read_stack(path: &str) -> ContourStack {
@@ -132,7 +99,7 @@ fn assert_valid(meshes: &[NamedMesh], stack: &ContourStack, f32_positions: bool,
 
 #[test]
 fn build_writes_valid_meshes_in_every_format() {
-    let dir = scratch("formats");
+    let dir = scratch(SUITE, "formats");
     for name in [
         "y-branch.json",
         "torus.json",
@@ -174,7 +141,7 @@ fn build_writes_valid_meshes_in_every_format() {
 
 #[test]
 fn build_writes_the_report_and_a_picture() {
-    let dir = scratch("report");
+    let dir = scratch(SUITE, "report");
     let run = strata(
         &[
             "build",
@@ -213,7 +180,7 @@ fn build_writes_the_report_and_a_picture() {
 
 #[test]
 fn quiet_prints_nothing() {
-    let dir = scratch("quiet");
+    let dir = scratch(SUITE, "quiet");
     let run = strata(
         &["build", &fixture("cube.json"), "-o", "c.ply", "--quiet"],
         &dir,
@@ -225,7 +192,7 @@ fn quiet_prints_nothing() {
 
 #[test]
 fn roi_selects_objects_and_names_the_ones_there_are() {
-    let dir = scratch("roi");
+    let dir = scratch(SUITE, "roi");
     let input = fixture("two-objects.json");
     let stack = read_stack(&input);
     let first = stack.objects[0].name.clone();
@@ -254,7 +221,7 @@ fn roi_selects_objects_and_names_the_ones_there_are() {
 
 #[test]
 fn bad_input_exits_1_and_writes_nothing() {
-    let dir = scratch("bad");
+    let dir = scratch(SUITE, "bad");
     let mut bad: Vec<PathBuf> = fs::read_dir(repo().join("fixtures/bad"))
         .expect("fixtures")
         .map(|e| e.expect("fixtures").path())
@@ -326,7 +293,7 @@ fn bad_input_exits_1_and_writes_nothing() {
 
 #[test]
 fn an_unwritable_output_exits_2_and_leaves_nothing() {
-    let dir = scratch("unwritable");
+    let dir = scratch(SUITE, "unwritable");
     let run = strata(
         &["build", &fixture("cube.json"), "-o", "missing/dir/c.glb"],
         &dir,
@@ -340,7 +307,7 @@ fn an_unwritable_output_exits_2_and_leaves_nothing() {
 
 #[test]
 fn demo_writes_mesh_report_and_picture() {
-    let dir = scratch("demo");
+    let dir = scratch(SUITE, "demo");
     let run = strata(&["demo", "--out", "here"], &dir);
     let stdout = text(&run.stdout);
     assert_eq!(run.status.code(), Some(0), "{}", text(&run.stderr));
@@ -368,7 +335,7 @@ fn demo_writes_mesh_report_and_picture() {
 
 #[test]
 fn inspect_draws_a_layer() {
-    let dir = scratch("inspect");
+    let dir = scratch(SUITE, "inspect");
     let run = strata(
         &[
             "inspect",
@@ -405,7 +372,7 @@ fn inspect_draws_a_layer() {
 
 #[test]
 fn check_lists_normalisation_repairs() {
-    let dir = scratch("repairs");
+    let dir = scratch(SUITE, "repairs");
     // A bow tie: the contour crosses itself, which normalisation resolves by the even-odd rule.
     let json = r#"{"format": "strata-contours/1", "objects": [{"name": "bow", "slices": [
         {"z": 0, "contours": [[[0,0],[4,4],[4,0],[0,4]]]},
@@ -427,7 +394,7 @@ fn check_lists_normalisation_repairs() {
 
 #[test]
 fn every_subcommand_help_has_an_example() {
-    let dir = scratch("help");
+    let dir = scratch(SUITE, "help");
     for command in ["build", "demo", "inspect", "check", "render"] {
         let run = strata(&[command, "--help"], &dir);
         assert_eq!(run.status.code(), Some(0));

@@ -2,50 +2,18 @@
 //! the strata-io writers), checking pictures, exit codes, messages, and that nothing is written
 //! on failure.
 
+mod common;
+
+use common::{listing, scratch, strata, text};
+
+const SUITE: &str = "render_cli";
+
 use std::fmt::Write as _;
 use std::fs;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
 
 use strata::core::checks::samples::{cuboid, torus};
 use strata::core::{DVec3, TriMesh};
-
-/// A fresh, empty directory for one test.
-fn scratch(test: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("render_cli")
-        .join(test);
-    let _ = fs::remove_dir_all(&dir);
-    fs::create_dir_all(&dir).expect("test setup");
-    dir
-}
-
-fn strata(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_strata"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("the strata binary runs")
-}
-
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8(bytes.to_vec()).expect("output is UTF-8")
-}
-
-/// The names in `dir`, sorted.
-fn listing(dir: &Path) -> Vec<String> {
-    let mut names: Vec<String> = fs::read_dir(dir)
-        .expect("test setup")
-        .map(|e| {
-            e.expect("test setup")
-                .file_name()
-                .to_string_lossy()
-                .into_owned()
-        })
-        .collect();
-    names.sort();
-    names
-}
 
 fn two_objects() -> Vec<(&'static str, TriMesh)> {
     vec![
@@ -121,7 +89,7 @@ fn write_ply(path: &Path, objects: &[(&str, TriMesh)]) {
 
 #[test]
 fn renders_an_obj_to_svg() {
-    let dir = scratch("svg");
+    let dir = scratch(SUITE, "svg");
     write_obj(&dir.join("scene.obj"), &two_objects());
     let output = strata(&["render", "scene.obj", "-o", "view.svg"], &dir);
     assert_eq!(output.status.code(), Some(0), "{}", text(&output.stderr));
@@ -140,7 +108,7 @@ fn renders_an_obj_to_svg() {
 
 #[test]
 fn renders_a_ply_to_png_with_a_histogram() {
-    let dir = scratch("png");
+    let dir = scratch(SUITE, "png");
     write_ply(&dir.join("scene.ply"), &two_objects());
     let output = strata(
         &[
@@ -200,7 +168,7 @@ fn renders_a_ply_to_png_with_a_histogram() {
 
 #[test]
 fn bad_input_exits_1_and_writes_nothing() {
-    let dir = scratch("bad");
+    let dir = scratch(SUITE, "bad");
     fs::write(dir.join("notes.txt"), "this is not a mesh\n").unwrap();
     fs::write(dir.join("broken.obj"), "v 0 0 0\nv 1 0 0\nf 1 2 3\n").unwrap();
     fs::write(dir.join("points.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\n").unwrap();
@@ -284,7 +252,7 @@ fn bad_input_exits_1_and_writes_nothing() {
 
 #[test]
 fn an_unwritable_output_exits_2_and_leaves_nothing() {
-    let dir = scratch("unwritable");
+    let dir = scratch(SUITE, "unwritable");
     write_obj(&dir.join("good.obj"), &two_objects());
     let output = strata(&["render", "good.obj", "-o", "no-such-dir/view.png"], &dir);
     assert_eq!(output.status.code(), Some(2));

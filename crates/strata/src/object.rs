@@ -31,16 +31,7 @@ pub(crate) fn reconstruct_object(
 ) -> StageResult<ObjectReconstruction> {
     let mut times = StageTimes::default();
     let started = Instant::now();
-    let grid = strata_overlay::choose_grid(object, &options.overlay)
-        .map_err(|e| (Place::Object, e.into()))?;
-    let slices: Vec<NormalisedSlice> = object
-        .slices
-        .par_iter()
-        .enumerate()
-        .map(|(k, s)| {
-            normalise_slice(s, &grid, &options.overlay).map_err(|e| (Place::Slice(k), e.into()))
-        })
-        .collect::<StageResult<_>>()?;
+    let (grid, slices) = normalise_object(object, options)?;
     times.normalise = started.elapsed().as_secs_f64();
 
     let started = Instant::now();
@@ -164,29 +155,41 @@ pub(crate) fn reconstruct_object(
     })
 }
 
+/// Chooses the object's grid and normalises every slice onto it (in parallel).
+fn normalise_object(
+    object: &ContourObject,
+    options: &Options,
+) -> StageResult<(Grid, Vec<NormalisedSlice>)> {
+    let grid = strata_overlay::choose_grid(object, &options.overlay)
+        .map_err(|e| (Place::Object, e.into()))?;
+    let slices = object
+        .slices
+        .par_iter()
+        .enumerate()
+        .map(|(k, s)| {
+            normalise_slice(s, &grid, &options.overlay).map_err(|e| (Place::Slice(k), e.into()))
+        })
+        .collect::<StageResult<_>>()?;
+    Ok((grid, slices))
+}
+
 /// Normalises every slice of `object` (quantising, merging repeated points, resolving
 /// self-intersections and overlaps by the even-odd rule) and returns what that repaired.
 pub(crate) fn normalisation_repairs(
     object: &ContourObject,
     options: &Options,
 ) -> StageResult<Vec<RepairReport>> {
-    let grid = strata_overlay::choose_grid(object, &options.overlay)
-        .map_err(|e| (Place::Object, e.into()))?;
-    let per_slice = object
-        .slices
-        .par_iter()
+    let (_, slices) = normalise_object(object, options)?;
+    Ok(slices
+        .iter()
         .enumerate()
-        .map(|(k, s)| {
-            let slice = normalise_slice(s, &grid, &options.overlay)
-                .map_err(|e| (Place::Slice(k), e.into()))?;
-            Ok(slice
+        .flat_map(|(k, slice)| {
+            slice
                 .repairs
                 .iter()
-                .map(|r| report::repair_report(k, r))
-                .collect::<Vec<_>>())
+                .map(move |r| report::repair_report(k, r))
         })
-        .collect::<StageResult<Vec<_>>>()?;
-    Ok(per_slice.into_iter().flatten().collect())
+        .collect())
 }
 
 /// Normalises every slice and overlays every layer to the split fixpoint, then triangulates
@@ -196,16 +199,7 @@ pub(crate) fn inspect_layer(
     k: usize,
     options: &Options,
 ) -> StageResult<crate::LayerInspection> {
-    let grid = strata_overlay::choose_grid(object, &options.overlay)
-        .map_err(|e| (Place::Object, e.into()))?;
-    let slices: Vec<NormalisedSlice> = object
-        .slices
-        .par_iter()
-        .enumerate()
-        .map(|(i, s)| {
-            normalise_slice(s, &grid, &options.overlay).map_err(|e| (Place::Slice(i), e.into()))
-        })
-        .collect::<StageResult<_>>()?;
+    let (grid, slices) = normalise_object(object, options)?;
     let (mut layers, _, _) = overlay_to_fixpoint(&slices, &grid, options)?;
     let overlay = layers.swap_remove(k);
     let regions: Vec<&ColouredPolygon> = overlay.falling.iter().chain(&overlay.rising).collect();
