@@ -15,7 +15,7 @@ use crate::input::{Input, read_input};
 /// Arguments of `strata build`.
 #[derive(clap::Args, Debug, Clone)]
 #[command(
-    after_help = "Examples:\n  strata build fixtures/y-branch.json -o y-branch.glb --report y-branch-report.json\n  strata build plan.dcm --roi Liver --roi Heart -o organs.obj --optimise=3\n\nExit status: 0 ok, 1 bad input (nothing is written), 2 internal error."
+    after_help = "Examples:\n  strata build fixtures/y-branch.json -o y-branch.glb --report y-branch-report.json\n  strata build plan.dcm --roi Liver --roi Heart -o organs.obj --optimise=3\n\nExit status: 0 ok, 1 bad input or unwritable output (nothing is written), 2 internal error."
 )]
 pub struct BuildArgs {
     /// The contour file: strata-contours/1 JSON or DICOM RTSTRUCT, recognised by content.

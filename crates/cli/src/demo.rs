@@ -15,7 +15,7 @@ const DEMO_JSON: &str = include_str!("../../../fixtures/demo.json");
 /// Arguments of `strata demo`.
 #[derive(clap::Args, Debug, Clone)]
 #[command(
-    after_help = "Example:\n  strata demo                 writes strata-demo/demo.glb, demo-report.json and demo.svg\n  strata demo --out /tmp/d    the same into /tmp/d\n\nExit status: 0 ok, 2 internal error."
+    after_help = "Example:\n  strata demo                 writes strata-demo/demo.glb, demo-report.json and demo.svg\n  strata demo --out /tmp/d    the same into /tmp/d\n\nExit status: 0 ok, 1 the folder cannot be written, 2 internal error."
 )]
 pub struct DemoArgs {
     /// The folder to write into (created if missing).

@@ -11,7 +11,7 @@ use crate::input::read_input;
 /// Arguments of `strata inspect`.
 #[derive(clap::Args, Debug, Clone)]
 #[command(
-    after_help = "Example:\n  strata inspect fixtures/y-branch.json --layer 12 -o layer12.svg\n\nDraws T1 (the constrained Delaunay triangulation) and T2 (after the colour repairs) of every\nregion of the layer side by side, like the paper's figures: blue edges lie on the lower slice's\ncontour, red on the upper's; green dots are Steiner points, purple rings junctions, thick grey\nlines walls.\n\nExit status: 0 ok, 1 bad input (nothing is written), 2 internal error."
+    after_help = "Example:\n  strata inspect fixtures/y-branch.json --layer 12 -o layer12.svg\n\nDraws T1 (the constrained Delaunay triangulation) and T2 (after the colour repairs) of every\nregion of the layer side by side, like the paper's figures: blue edges lie on the lower slice's\ncontour, red on the upper's; green dots are Steiner points, purple rings junctions, thick grey\nlines walls.\n\nExit status: 0 ok, 1 bad input or unwritable output (nothing is written), 2 internal error."
 )]
 pub struct InspectArgs {
     /// The contour file (JSON or RTSTRUCT).

@@ -1,7 +1,8 @@
 //! The `strata` command line.
 //!
 //! Exit status: 0 when the command succeeded, 1 when the input (a file or the command line) is
-//! bad, 2 on an internal error (a bug) or when the output cannot be written.
+//! bad or the output cannot be written (nothing is left half-written), 2 on an internal error
+//! (a bug).
 
 mod build;
 mod check;
@@ -14,9 +15,12 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-/// Exit status for bad input.
+/// Exit status for bad input and unwritable output: something the user can fix.
 const EXIT_BAD_INPUT: u8 = 1;
-/// Exit status for internal errors and unwritable output.
+/// What to do when an output file cannot be written.
+const WRITE_HELP: &str =
+    "check that the folder exists and that you may write there, and that the disk is not full";
+/// Exit status for internal errors (bugs).
 const EXIT_INTERNAL: u8 = 2;
 
 /// Closed, watertight 3D solids from stacks of parallel planar contours.
@@ -24,7 +28,7 @@ const EXIT_INTERNAL: u8 = 2;
 #[command(
     name = "strata",
     version,
-    after_help = "Examples:\n  strata demo                                       reconstruct the shipped demo into strata-demo/\n  strata build fixtures/y-branch.json -o y.glb      reconstruct a contour file\n  strata check fixtures/y-branch.json               validate a contour stack and summarise it\n\nExit status: 0 ok, 1 bad input, 2 internal error."
+    after_help = "Examples:\n  strata demo                                       reconstruct the shipped demo into strata-demo/\n  strata build fixtures/y-branch.json -o y.glb      reconstruct a contour file\n  strata check fixtures/y-branch.json               validate a contour stack and summarise it\n\nExit status: 0 ok, 1 bad input or unwritable output, 2 internal error."
 )]
 struct Cli {
     #[command(subcommand)]
@@ -65,9 +69,9 @@ enum Command {
 pub enum Failure {
     /// The input is bad; the message says where and what to do (exit status 1).
     BadInput(String),
-    /// The output could not be written (exit status 2).
+    /// The output could not be written (exit status 1).
     Output(std::io::Error),
-    /// An output file could not be written; the message names it (exit status 2).
+    /// An output file could not be written; the message names it (exit status 1).
     Write(String),
     /// A bug: something the library guarantees did not hold (exit status 2).
     Internal(String),
@@ -139,12 +143,12 @@ fn main() -> ExitCode {
             ExitCode::from(EXIT_BAD_INPUT)
         }
         Ok(Err(Failure::Output(error))) => {
-            eprintln!("strata: cannot write the output: {error}");
-            ExitCode::from(EXIT_INTERNAL)
+            eprintln!("error: cannot write the output: {error}\n  help: {WRITE_HELP}");
+            ExitCode::from(EXIT_BAD_INPUT)
         }
         Ok(Err(Failure::Write(message))) => {
-            eprintln!("strata: cannot write the output: {message}");
-            ExitCode::from(EXIT_INTERNAL)
+            eprintln!("error: cannot write the output: {message}\n  help: {WRITE_HELP}");
+            ExitCode::from(EXIT_BAD_INPUT)
         }
         Ok(Err(Failure::Internal(message))) => {
             eprintln!(

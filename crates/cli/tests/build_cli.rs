@@ -292,14 +292,14 @@ fn bad_input_exits_1_and_writes_nothing() {
 }
 
 #[test]
-fn an_unwritable_output_exits_2_and_leaves_nothing() {
+fn an_unwritable_output_exits_1_and_leaves_nothing() {
     let dir = scratch(SUITE, "unwritable");
     let run = strata(
         &["build", &fixture("cube.json"), "-o", "missing/dir/c.glb"],
         &dir,
     );
     let stderr = text(&run.stderr);
-    assert_eq!(run.status.code(), Some(2), "{stderr}");
+    assert_eq!(run.status.code(), Some(1), "{stderr}");
     assert!(stderr.contains("cannot write"), "{stderr}");
     assert!(stderr.contains("missing/dir/c.glb"), "{stderr}");
     assert!(listing(&dir).is_empty());

@@ -251,21 +251,21 @@ fn bad_input_exits_1_and_writes_nothing() {
 }
 
 #[test]
-fn an_unwritable_output_exits_2_and_leaves_nothing() {
+fn an_unwritable_output_exits_1_and_leaves_nothing() {
     let dir = scratch(SUITE, "unwritable");
     write_obj(&dir.join("good.obj"), &two_objects());
     let output = strata(&["render", "good.obj", "-o", "no-such-dir/view.png"], &dir);
-    assert_eq!(output.status.code(), Some(2));
+    assert_eq!(output.status.code(), Some(1));
     let stderr = text(&output.stderr);
     assert!(
-        stderr.starts_with("strata: cannot write the output: no-such-dir/view.png: "),
+        stderr.starts_with("error: cannot write the output: no-such-dir/view.png: "),
         "{stderr}"
     );
     // A directory where the picture should go: the rename fails, the temporary file is removed.
     fs::create_dir(dir.join("taken.svg")).unwrap();
     fs::write(dir.join("taken.svg").join("inside"), "x").unwrap();
     let output = strata(&["render", "good.obj", "-o", "taken.svg"], &dir);
-    assert_eq!(output.status.code(), Some(2), "{}", text(&output.stderr));
+    assert_eq!(output.status.code(), Some(1), "{}", text(&output.stderr));
     assert_eq!(listing(&dir), ["good.obj", "taken.svg"]);
 }
 

@@ -15,7 +15,7 @@ use super::{
 /// Arguments of `strata render`.
 #[derive(Debug, Clone, clap::Args)]
 #[command(
-    after_help = "Examples:\n  strata render liver.glb -o liver.png\n  strata render out.ply -o view.svg --azimuth 60 --elevation 15 --colour class --histogram dihedral.svg\n\nThe view is orthographic; azimuth and elevation are matplotlib's (azimuth -90 looks along +y,\nelevation 90 looks straight down).\n\nExit status: 0 written, 1 bad input (nothing is written), 2 internal error or the output\ncannot be written."
+    after_help = "Examples:\n  strata render liver.glb -o liver.png\n  strata render out.ply -o view.svg --azimuth 60 --elevation 15 --colour class --histogram dihedral.svg\n\nThe view is orthographic; azimuth and elevation are matplotlib's (azimuth -90 looks along +y,\nelevation 90 looks straight down).\n\nExit status: 0 written, 1 bad input or unwritable output (nothing is written), 2 internal\nerror."
 )]
 pub struct RenderArgs {
     /// The mesh file: glb, OBJ, PLY or STL (recognised by content).
@@ -61,7 +61,7 @@ pub struct RenderArgs {
 pub enum RenderFailure {
     /// Bad input or arguments; nothing was written (exit status 1).
     BadInput(String),
-    /// The picture could not be made or written (exit status 2).
+    /// The picture could not be made or written (exit status 1).
     Output(io::Error),
 }
 
