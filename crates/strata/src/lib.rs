@@ -305,7 +305,8 @@ fn run(
                 },
             )
         })
-        .collect::<Result<Vec<_>, _>>()?;
+        .collect();
+    let objects = object::in_index_order(objects)?;
     Ok(Reconstruction { objects })
 }
 

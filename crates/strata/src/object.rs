@@ -39,39 +39,45 @@ pub(crate) fn reconstruct_object(
     times.overlay = started.elapsed().as_secs_f64();
 
     let started = Instant::now();
-    let layers: Vec<TriangulatedLayer> = layers
-        .into_par_iter()
-        .enumerate()
-        .map(|(k, overlay)| triangulate_layer(overlay, options).map_err(|e| (Place::Layer(k), e)))
-        .collect::<StageResult<_>>()?;
+    let layers: Vec<TriangulatedLayer> = in_index_order(
+        layers
+            .into_par_iter()
+            .enumerate()
+            .map(|(k, overlay)| {
+                triangulate_layer(overlay, options).map_err(|e| (Place::Layer(k), e))
+            })
+            .collect(),
+    )?;
     times.stcc = started.elapsed().as_secs_f64();
 
     let started = Instant::now();
     let lift_options = LiftOptions {
         green_height: options.green_height,
     };
-    let patches: Vec<LayerPatch> = layers
-        .par_iter()
-        .enumerate()
-        .map(|(k, layer)| {
-            let spec = LayerSpec {
-                z_lower: slices[k].z,
-                z_upper: slices[k + 1].z,
-                lower_slice: Some(k as u32),
-                upper_slice: Some(k as u32 + 1),
-            };
-            let patch = strata_lift::lift_layer(
-                &spec,
-                &layer.overlay,
-                &layer.falling,
-                &layer.rising,
-                &lift_options,
-            )
-            .map_err(|e| (Place::Layer(k), e.into()));
-            tick();
-            patch
-        })
-        .collect::<StageResult<_>>()?;
+    let patches: Vec<LayerPatch> = in_index_order(
+        layers
+            .par_iter()
+            .enumerate()
+            .map(|(k, layer)| {
+                let spec = LayerSpec {
+                    z_lower: slices[k].z,
+                    z_upper: slices[k + 1].z,
+                    lower_slice: Some(k as u32),
+                    upper_slice: Some(k as u32 + 1),
+                };
+                let patch = strata_lift::lift_layer(
+                    &spec,
+                    &layer.overlay,
+                    &layer.falling,
+                    &layer.rising,
+                    &lift_options,
+                )
+                .map_err(|e| (Place::Layer(k), e.into()));
+                tick();
+                patch
+            })
+            .collect(),
+    )?;
     let caps = build_caps(
         &slices,
         &grid,
@@ -155,6 +161,13 @@ pub(crate) fn reconstruct_object(
     })
 }
 
+/// The values of `results`, or the error of the lowest index. Parallel work is collected into a
+/// `Vec` first and then through this: rayon's own `collect` into a `Result` returns whichever
+/// error some thread meets first, so the error reported would depend on scheduling.
+pub(crate) fn in_index_order<T, E>(results: Vec<Result<T, E>>) -> Result<Vec<T>, E> {
+    results.into_iter().collect()
+}
+
 /// Chooses the object's grid and normalises every slice onto it (in parallel).
 fn normalise_object(
     object: &ContourObject,
@@ -169,8 +182,8 @@ fn normalise_object(
         .map(|(k, s)| {
             normalise_slice(s, &grid, &options.overlay).map_err(|e| (Place::Slice(k), e.into()))
         })
-        .collect::<StageResult<_>>()?;
-    Ok((grid, slices))
+        .collect();
+    Ok((grid, in_index_order(slices)?))
 }
 
 /// Normalises every slice of `object` (quantising, merging repeated points, resolving
@@ -248,22 +261,24 @@ fn overlay_to_fixpoint(
     let mut layers: Vec<Option<LayerOverlay>> = vec![None; layer_count];
     let mut dirty = vec![true; layer_count];
     for round in 1..=options.max_split_rounds {
-        let recomputed: Vec<(usize, LayerOverlay)> = (0..layer_count)
-            .into_par_iter()
-            .filter(|&k| dirty[k])
-            .map(|k| {
-                overlay_layer(
-                    &slices[k],
-                    &slices[k + 1],
-                    grid,
-                    &splits[k],
-                    &splits[k + 1],
-                    &options.overlay,
-                )
-                .map(|o| (k, o))
-                .map_err(|e| (Place::Layer(k), e.into()))
-            })
-            .collect::<StageResult<_>>()?;
+        let recomputed: Vec<(usize, LayerOverlay)> = in_index_order(
+            (0..layer_count)
+                .into_par_iter()
+                .filter(|&k| dirty[k])
+                .map(|k| {
+                    overlay_layer(
+                        &slices[k],
+                        &slices[k + 1],
+                        grid,
+                        &splits[k],
+                        &splits[k + 1],
+                        &options.overlay,
+                    )
+                    .map(|o| (k, o))
+                    .map_err(|e| (Place::Layer(k), e.into()))
+                })
+                .collect(),
+        )?;
         for (k, overlay) in recomputed {
             layers[k] = Some(overlay);
         }
@@ -320,18 +335,20 @@ fn triangulate_layer(
     options: &Options,
 ) -> Result<TriangulatedLayer, StageError> {
     let run = |regions: &[ColouredPolygon], kind: &str| -> Result<Vec<_>, StageError> {
-        regions
-            .par_iter()
-            .enumerate()
-            .map(|(i, region)| {
-                strata_stcc::triangulate_region(region, &options.stcc).map_err(|source| {
-                    StageError::Stcc {
-                        region: format!("{kind} {i}"),
-                        source,
-                    }
+        in_index_order(
+            regions
+                .par_iter()
+                .enumerate()
+                .map(|(i, region)| {
+                    strata_stcc::triangulate_region(region, &options.stcc).map_err(|source| {
+                        StageError::Stcc {
+                            region: format!("{kind} {i}"),
+                            source,
+                        }
+                    })
                 })
-            })
-            .collect()
+                .collect(),
+        )
     };
     let falling = run(&overlay.falling, "falling")?;
     let rising = run(&overlay.rising, "rising")?;
