@@ -109,6 +109,7 @@ pub fn options(args: &BuildArgs) -> Options {
             .map(|passes| strata::dihedral::OptimiseOptions {
                 max_passes: passes,
                 lock_contours: !args.optimise_unlocked,
+                target_angle: args.optimise_target.to_radians(),
                 ..Default::default()
             }),
         threads: args.threads,
