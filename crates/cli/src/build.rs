@@ -309,3 +309,61 @@ pub fn run(args: &BuildArgs, out: &mut impl Write) -> Result<(), Failure> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+
+    #[derive(Parser)]
+    struct Command {
+        #[command(flatten)]
+        args: BuildArgs,
+    }
+
+    fn parse(args: &[&str]) -> BuildArgs {
+        let mut all = vec!["strata", "in.json", "-o", "out.glb"];
+        all.extend_from_slice(args);
+        Command::try_parse_from(all).expect("valid arguments").args
+    }
+
+    #[test]
+    fn the_optimiser_options_follow_the_flags() {
+        assert!(options(&parse(&[])).optimise.is_none());
+        let defaults = options(&parse(&["--optimise"]))
+            .optimise
+            .expect("asked for");
+        assert_eq!(defaults.max_passes, 2);
+        assert!(defaults.lock_contours);
+        assert_eq!(
+            defaults.target_angle,
+            strata::dihedral::OptimiseOptions::default().target_angle
+        );
+        let set = options(&parse(&[
+            "--optimise=3",
+            "--optimise-target",
+            "150",
+            "--optimise-unlocked",
+        ]))
+        .optimise
+        .expect("asked for");
+        assert_eq!(set.max_passes, 3);
+        assert_eq!(set.target_angle, 150f64.to_radians());
+        assert!(!set.lock_contours);
+    }
+
+    #[test]
+    fn caps_green_height_and_threads_follow_the_flags() {
+        let o = options(&parse(&[
+            "--caps",
+            "tent",
+            "--green-height",
+            "distance",
+            "--threads",
+            "3",
+        ]));
+        assert_eq!(o.caps, Caps::Tent);
+        assert_eq!(o.green_height, GreenHeight::Distance);
+        assert_eq!(o.threads, Some(3));
+    }
+}
