@@ -44,7 +44,31 @@ impl EdgeTable {
             mesh.triangles.len() < 1 << 31,
             "EdgeTable holds < 2^31 triangles"
         );
-        let mut records: Vec<(u64, u32)> = Vec::with_capacity(mesh.triangles.len() * 3);
+        // Bucket the half-edges by their smaller vertex (a counting sort), then sort each small
+        // bucket: the same order as one global sort of the records, without its log factor.
+        // Sized by the largest index used, so that a triangle naming a vertex past the end of
+        // `positions` still gets a table.
+        let n = mesh
+            .triangles
+            .iter()
+            .flatten()
+            .max()
+            .map_or(0, |&v| v as usize + 1);
+        let mut start = vec![0usize; n + 1];
+        for tri in &mesh.triangles {
+            for i in 0..3 {
+                let (a, b) = (tri[i], tri[(i + 1) % 3]);
+                if a != b {
+                    start[a.min(b) as usize + 1] += 1;
+                }
+            }
+        }
+        for i in 0..n {
+            start[i + 1] += start[i];
+        }
+        let total = start[n];
+        let mut fill = start.clone();
+        let mut records: Vec<(u64, u32)> = vec![(0, 0); total];
         for (t, tri) in mesh.triangles.iter().enumerate() {
             let t = (t as u32) << 1;
             for i in 0..3 {
@@ -53,10 +77,17 @@ impl EdgeTable {
                     continue;
                 }
                 let (lo, hi, forward) = if a < b { (a, b, 1) } else { (b, a, 0) };
-                records.push(((u64::from(lo) << 32) | u64::from(hi), t | forward));
+                let slot = &mut fill[lo as usize];
+                records[*slot] = ((u64::from(lo) << 32) | u64::from(hi), t | forward);
+                *slot += 1;
             }
         }
-        records.sort_unstable();
+        for w in start.windows(2) {
+            let bucket = &mut records[w[0]..w[1]];
+            if bucket.len() > 1 {
+                bucket.sort_unstable();
+            }
+        }
         EdgeTable { records }
     }
 
@@ -423,34 +454,120 @@ impl MeshCheck {
     }
 }
 
-/// Runs every check on `mesh`.
-pub fn check_mesh(mesh: &TriMesh) -> MeshCheck {
+/// The checks that read the edges of a mesh: [`EdgeStats`] and the smallest dihedral angle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EdgeChecks {
+    /// Edge verdicts.
+    pub edges: EdgeStats,
+    /// Smallest dihedral angle over all manifold edges, radians (π when there are none).
+    pub min_dihedral: f64,
+}
+
+/// The edge half of [`check_mesh`], from the mesh's [`EdgeTable`].
+pub fn edge_checks(mesh: &TriMesh, table: &EdgeTable) -> EdgeChecks {
+    let mut edges = EdgeStats::default();
+    let mut min_dihedral = PI;
+    for (_, uses) in table.edges() {
+        edges.edges += 1;
+        match uses.len() {
+            1 => edges.boundary += 1,
+            2 => {
+                let ((t1, f1), (t2, f2)) = (uses.get(0), uses.get(1));
+                if f1 == f2 {
+                    edges.inconsistent += 1;
+                } else {
+                    min_dihedral =
+                        min_dihedral.min(dihedral_between(mesh, t1 as usize, t2 as usize));
+                }
+            }
+            _ => edges.non_manifold += 1,
+        }
+    }
+    EdgeChecks {
+        edges,
+        min_dihedral,
+    }
+}
+
+/// The checks that need no edge table, except the non-manifold vertices (see
+/// [`non_manifold_vertices`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FaceChecks {
+    /// Vertices some triangle uses.
+    pub used_vertices: usize,
+    /// Triangles with zero area.
+    pub degenerate_triangles: usize,
+    /// Connected components.
+    pub components: usize,
+    /// Signed enclosed volume.
+    pub volume: f64,
+    /// Surface area.
+    pub area: f64,
+}
+
+/// The triangle half of [`check_mesh`]: degeneracy, components, volume and area.
+pub fn face_checks(mesh: &TriMesh) -> FaceChecks {
     let mut used = vec![false; mesh.positions.len()];
     for tri in &mesh.triangles {
         for &v in tri {
             used[v as usize] = true;
         }
     }
-    let table = EdgeTable::new(mesh);
-    let edges = edge_stats_of(&table);
-    let vertices_used = used.iter().filter(|&&u| u).count();
+    FaceChecks {
+        used_vertices: used.iter().filter(|&&u| u).count(),
+        degenerate_triangles: degenerate_count(mesh),
+        components: connected_components(mesh),
+        volume: signed_volume(mesh),
+        area: surface_area(mesh),
+    }
+}
+
+fn degenerate_count(mesh: &TriMesh) -> usize {
+    mesh.triangles
+        .iter()
+        .enumerate()
+        .filter(|(t, tri)| {
+            tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2] || {
+                let [a, b, c] = mesh.corners(*t);
+                collinear3(a, b, c)
+            }
+        })
+        .count()
+}
+
+/// Puts the pieces of [`check_mesh`] together: `non_manifold_vertices` is the length of
+/// [`non_manifold_vertices`] of the same mesh.
+pub fn combine_checks(
+    mesh: &TriMesh,
+    edges: EdgeChecks,
+    faces: FaceChecks,
+    non_manifold_vertices: usize,
+) -> MeshCheck {
     MeshCheck {
         vertices: mesh.positions.len(),
         triangles: mesh.triangles.len(),
-        edges,
-        non_manifold_vertices: non_manifold_vertices(mesh).len(),
-        degenerate_triangles: degenerate_triangles(mesh).len(),
-        unused_vertices: mesh.positions.len() - vertices_used,
-        components: connected_components(mesh),
-        euler_characteristic: vertices_used as i64 - edges.edges as i64
+        edges: edges.edges,
+        non_manifold_vertices,
+        degenerate_triangles: faces.degenerate_triangles,
+        unused_vertices: mesh.positions.len() - faces.used_vertices,
+        components: faces.components,
+        euler_characteristic: faces.used_vertices as i64 - edges.edges.edges as i64
             + mesh.triangles.len() as i64,
-        volume: signed_volume(mesh),
-        area: surface_area(mesh),
-        min_dihedral: dihedral_angles_of(mesh, &table)
-            .iter()
-            .map(|d| d.angle)
-            .fold(PI, f64::min),
+        volume: faces.volume,
+        area: faces.area,
+        min_dihedral: edges.min_dihedral,
     }
+}
+
+/// Runs every check on `mesh`.
+pub fn check_mesh(mesh: &TriMesh) -> MeshCheck {
+    let table = EdgeTable::new(mesh);
+    combine_checks(
+        mesh,
+        edge_checks(mesh, &table),
+        face_checks(mesh),
+        non_manifold_vertices(mesh).len(),
+    )
 }
 
 /// Meshes the tests of every crate use to exercise the checks.

@@ -1,10 +1,8 @@
 //! Welding lifted patches into one mesh by contour identity.
 
-use std::collections::HashMap;
-
 use strata_core::TriMesh;
 
-use crate::{ContourKey, LayerPatch};
+use crate::{KeyMap, LayerPatch};
 
 /// Collects the patches of one object (layers, caps) into a single mesh. Contour vertices with the
 /// same [`ContourKey`] become one vertex; Steiner points stay distinct. The output order depends
@@ -13,7 +11,7 @@ use crate::{ContourKey, LayerPatch};
 #[derive(Debug, Default)]
 pub struct MeshAssembler {
     mesh: TriMesh,
-    contour_index: HashMap<ContourKey, u32>,
+    contour_index: KeyMap<u32>,
 }
 
 impl MeshAssembler {

@@ -48,7 +48,7 @@ use thiserror::Error;
 
 pub use assemble::MeshAssembler;
 pub use heights::GreenHeight;
-pub use sheets::{SheetSeparation, separate_sheets};
+pub use sheets::{SheetSeparation, separate_sheets, separate_sheets_with};
 
 /// Options of the lift stage.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -171,6 +171,42 @@ impl ContourKey {
     }
 }
 
+/// A hash map keyed by [`ContourKey`] with a cheap multiplicative hash (the keys are not
+/// adversarial, and nothing iterates these maps, so their order never reaches the output).
+pub(crate) type KeyMap<V> =
+    std::collections::HashMap<ContourKey, V, std::hash::BuildHasherDefault<KeyHasher>>;
+
+/// Multiply-rotate hasher (FxHash-style, with a strong finaliser) for [`KeyMap`].
+#[derive(Default)]
+pub(crate) struct KeyHasher(u64);
+
+impl std::hash::Hasher for KeyHasher {
+    fn finish(&self) -> u64 {
+        // SplitMix64's finaliser: grid coordinates often differ only in their high bits, and
+        // the table indexes by the low ones.
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+
+    fn write(&mut self, bytes: &[u8]) {
+        for chunk in bytes.chunks(8) {
+            let mut word = [0u8; 8];
+            word[..chunk.len()].copy_from_slice(chunk);
+            self.write_u64(u64::from_le_bytes(word));
+        }
+    }
+
+    fn write_u32(&mut self, i: u32) {
+        self.write_u64(u64::from(i));
+    }
+
+    fn write_u64(&mut self, i: u64) {
+        self.0 = (self.0.rotate_left(5) ^ i).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+}
+
 /// One vertex of a lifted patch.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PatchVertex {
@@ -260,7 +296,7 @@ enum Copy {
 #[derive(Default)]
 struct PatchBuilder {
     patch: LayerPatch,
-    by_key: std::collections::HashMap<ContourKey, u32>,
+    by_key: KeyMap<u32>,
 }
 
 impl PatchBuilder {

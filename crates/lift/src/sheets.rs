@@ -31,12 +31,24 @@ pub struct SheetSeparation {
 
 /// Pairs the triangles around every over-used edge and splits vertices into one copy per fan.
 pub fn separate_sheets(mesh: &mut TriMesh) -> SheetSeparation {
+    let candidates = non_manifold_vertices(mesh);
+    let table = EdgeTable::new(mesh);
+    separate_sheets_with(mesh, candidates, &table)
+}
+
+/// [`separate_sheets`] given the mesh's [`non_manifold_vertices`] and [`EdgeTable`] (so that a
+/// caller can compute them in parallel, or keep them for checking the mesh afterwards: when no
+/// vertex is split, the mesh is unchanged).
+pub fn separate_sheets_with(
+    mesh: &mut TriMesh,
+    non_manifold: Vec<u32>,
+    table: &EdgeTable,
+) -> SheetSeparation {
     let mut result = SheetSeparation::default();
     // partner[(t, slot)]: the triangle paired with t across its edge `slot` (corner slot →
     // corner slot + 1), for over-used edges only.
     let mut partner: HashMap<(u32, u8), u32> = HashMap::new();
-    let mut candidates: Vec<u32> = non_manifold_vertices(mesh);
-    let table = EdgeTable::new(mesh);
+    let mut candidates: Vec<u32> = non_manifold;
     for (edge, uses) in table.edges() {
         if uses.len() <= 2 {
             continue;

@@ -101,12 +101,21 @@ pub(crate) fn reconstruct_object(
     }
     assembler.add(&caps[1]);
     let mut mesh = assembler.finish();
-    let sheets = strata_lift::separate_sheets(&mut mesh);
+    let (non_manifold, table) = rayon::join(
+        || checks::non_manifold_vertices(&mesh),
+        || checks::EdgeTable::new(&mesh),
+    );
+    let non_manifold_count = non_manifold.len();
+    let sheets = strata_lift::separate_sheets_with(&mut mesh, non_manifold, &table);
+    // With no vertex split the mesh is unchanged, and until the optimiser runs its topology is
+    // the one the table and the non-manifold count describe.
+    let mut reusable = (sheets.vertices_split == 0).then_some((table, non_manifold_count));
     times.assemble = started.elapsed().as_secs_f64();
 
     let optimiser = match &options.optimise {
         None => None,
         Some(optimise_options) => {
+            reusable = None;
             let started = Instant::now();
             let outcome = strata_dihedral::optimise(&mut mesh, optimise_options)
                 .map_err(|e| (Place::Object, e.into()))?;
@@ -116,7 +125,7 @@ pub(crate) fn reconstruct_object(
     };
 
     let started = Instant::now();
-    let check = checks::check_mesh(&mesh);
+    let check = check_in_parallel(&mesh, reusable);
     times.check = started.elapsed().as_secs_f64();
 
     let layer_reports: Vec<LayerReport> = layers
@@ -162,6 +171,25 @@ pub(crate) fn reconstruct_object(
         report,
         diagnostics,
     })
+}
+
+/// [`checks::check_mesh`], with its independent parts run in parallel; `known` is the mesh's
+/// edge table and non-manifold vertex count when they are already at hand.
+fn check_in_parallel(
+    mesh: &strata_core::TriMesh,
+    known: Option<(checks::EdgeTable, usize)>,
+) -> checks::MeshCheck {
+    let ((edges, non_manifold), faces) = rayon::join(
+        || match known {
+            Some((table, non_manifold)) => (checks::edge_checks(mesh, &table), non_manifold),
+            None => rayon::join(
+                || checks::edge_checks(mesh, &checks::EdgeTable::new(mesh)),
+                || checks::non_manifold_vertices(mesh).len(),
+            ),
+        },
+        || checks::face_checks(mesh),
+    );
+    checks::combine_checks(mesh, edges, faces, non_manifold)
 }
 
 /// Normalises every slice of `object` (quantising, merging repeated points, resolving
