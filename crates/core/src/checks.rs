@@ -240,17 +240,18 @@ pub fn collinear3(a: DVec3, b: DVec3, c: DVec3) -> bool {
 /// Indices of triangles with zero area: a repeated vertex index, or three collinear corners
 /// (decided exactly).
 pub fn degenerate_triangles(mesh: &TriMesh) -> Vec<usize> {
-    mesh.triangles
-        .iter()
-        .enumerate()
-        .filter(|(t, tri)| {
-            tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2] || {
-                let [a, b, c] = mesh.corners(*t);
-                collinear3(a, b, c)
-            }
-        })
-        .map(|(t, _)| t)
+    (0..mesh.triangles.len())
+        .filter(|&t| is_degenerate(mesh, t))
         .collect()
+}
+
+/// Triangle `t` has a repeated vertex index or three collinear corners (decided exactly).
+fn is_degenerate(mesh: &TriMesh, t: usize) -> bool {
+    let tri = mesh.triangles[t];
+    tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2] || {
+        let [a, b, c] = mesh.corners(t);
+        collinear3(a, b, c)
+    }
 }
 
 /// The dihedral angle at one edge.
@@ -523,15 +524,8 @@ pub fn face_checks(mesh: &TriMesh) -> FaceChecks {
 }
 
 fn degenerate_count(mesh: &TriMesh) -> usize {
-    mesh.triangles
-        .iter()
-        .enumerate()
-        .filter(|(t, tri)| {
-            tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2] || {
-                let [a, b, c] = mesh.corners(*t);
-                collinear3(a, b, c)
-            }
-        })
+    (0..mesh.triangles.len())
+        .filter(|&t| is_degenerate(mesh, t))
         .count()
 }
 
