@@ -149,8 +149,15 @@ fn sliver_triangle_snaps_into_a_self_touching_contour() {
     assert_passes("sliver-triangle-snaps-into-a-self-touching-contour.json");
 }
 
+/// Fixed: split points are shared by segments two neighbouring slices have in common, so no
+/// rounding-wide sliver appears between identical slices.
 #[test]
-#[ignore = "issue: small triangles at a 1e6 offset: STCC cannot place a Steiner point exactly (stcc)"]
 fn steiner_point_not_exact_at_1e6_offset() {
     assert_passes("steiner-point-not-exact-at-1e6-offset.json");
+}
+
+#[test]
+#[ignore = "issue: a vertex on the other slice's edge midpoint at a 1e6 offset leaves a rounding-wide region STCC cannot fill (overlay/stcc)"]
+fn vertex_on_edge_midpoint_at_1e6_offset_leaves_no_room_for_a_steiner_point() {
+    assert_passes("vertex-on-edge-midpoint-at-1e6-offset-leaves-no-room-for-a-steiner-point.json");
 }

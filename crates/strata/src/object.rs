@@ -1,12 +1,13 @@
 //! The pipeline for one object: normalise, overlay (to a split fixpoint), triangulate, lift, cap,
 //! weld, check, optimise.
 
+use std::collections::HashMap;
 use std::time::Instant;
 
 use rayon::prelude::*;
 use strata_core::{
-    ColouredPolygon, ContourObject, Grid, LayerOverlay, NormalisedSlice, RegionTriangulation,
-    SplitPoint, checks,
+    ColouredPolygon, ContourObject, DVec2, Grid, LayerOverlay, NormalisedSlice,
+    RegionTriangulation, SegmentRef, SplitPoint, checks,
 };
 use strata_lift::{LayerPatch, LayerSpec, LiftOptions, MeshAssembler};
 use strata_overlay::{normalise_slice, overlay_layer};
@@ -288,6 +289,7 @@ fn overlay_to_fixpoint(
     let mut splits: Vec<Vec<SplitPoint>> = vec![Vec::new(); slices.len()];
     let mut layers: Vec<Option<LayerOverlay>> = vec![None; layer_count];
     let mut dirty = vec![true; layer_count];
+    let mut shared_segments: Vec<Option<SegmentIndex>> = vec![None; slices.len()];
     for round in 1..=options.max_split_rounds {
         let recomputed: Vec<(usize, LayerOverlay)> = in_index_order(
             (0..layer_count)
@@ -310,19 +312,25 @@ fn overlay_to_fixpoint(
         for (k, overlay) in recomputed {
             layers[k] = Some(overlay);
         }
-        // The split set each slice needs now: the union of what both neighbouring layers report.
+        // The split set each slice needs now: the union of what both neighbouring layers report,
+        // closed under shared segments.
+        let mut wanted: Vec<Vec<SplitPoint>> = (0..slices.len())
+            .map(|s| {
+                let mut wanted: Vec<SplitPoint> = Vec::new();
+                if s > 0
+                    && let Some(below) = &layers[s - 1]
+                {
+                    wanted.extend_from_slice(&below.upper_splits);
+                }
+                if let Some(Some(above)) = layers.get(s) {
+                    wanted.extend_from_slice(&above.lower_splits);
+                }
+                wanted
+            })
+            .collect();
+        share_splits_of_common_segments(slices, &mut shared_segments, &mut wanted);
         let mut changed = vec![false; slices.len()];
-        for (s, slice_splits) in splits.iter_mut().enumerate() {
-            let mut wanted: Vec<SplitPoint> = Vec::new();
-            if s > 0
-                && let Some(below) = &layers[s - 1]
-            {
-                wanted.extend_from_slice(&below.upper_splits);
-            }
-            if let Some(Some(above)) = layers.get(s) {
-                wanted.extend_from_slice(&above.lower_splits);
-            }
-            canonicalise(&mut wanted);
+        for (s, (slice_splits, wanted)) in splits.iter_mut().zip(wanted).enumerate() {
             if wanted != *slice_splits {
                 *slice_splits = wanted;
                 changed[s] = true;
@@ -342,6 +350,75 @@ fn overlay_to_fixpoint(
             rounds: options.max_split_rounds,
         },
     ))
+}
+
+/// A slice's segments by their endpoints (exact grid positions, in either direction).
+type SegmentIndex = HashMap<[u64; 4], SegmentRef>;
+
+fn segment_key(a: DVec2, b: DVec2) -> [u64; 4] {
+    let bits = |p: DVec2| ((p.x + 0.0).to_bits(), (p.y + 0.0).to_bits());
+    let (a, b) = (bits(a), bits(b));
+    let (lo, hi) = if a <= b { (a, b) } else { (b, a) };
+    [lo.0, lo.1, hi.0, hi.1]
+}
+
+fn segment_index(slice: &NormalisedSlice) -> SegmentIndex {
+    let mut index = HashMap::with_capacity(slice.vertex_count());
+    for (r, ring) in slice.rings.iter().enumerate() {
+        for i in 0..ring.len() {
+            let segment = SegmentRef {
+                ring: r as u32,
+                segment: i as u32,
+            };
+            let (a, b) = slice.segment(segment);
+            index.entry(segment_key(a, b)).or_insert(segment);
+        }
+    }
+    index
+}
+
+/// Where two neighbouring slices share a segment (the same two grid endpoints), a split of it
+/// in one slice must split it in the other at the same grid point. A split point is a grid
+/// point, so it may lie a fraction of a step off its segment; the slice it was not given would
+/// keep the straight segment, and the two would bound a sliver a few rounding steps wide that
+/// no triangulation can fill exactly. Adds those splits, transitively along runs of shared
+/// segments, and canonicalises every set. `indices` caches each slice's segment index.
+fn share_splits_of_common_segments(
+    slices: &[NormalisedSlice],
+    indices: &mut [Option<SegmentIndex>],
+    wanted: &mut [Vec<SplitPoint>],
+) {
+    for set in wanted.iter_mut() {
+        canonicalise(set);
+    }
+    loop {
+        let mut added = false;
+        for s in 0..slices.len() {
+            for t in [s.wrapping_sub(1), s + 1] {
+                if t >= slices.len() || wanted[s].is_empty() {
+                    continue;
+                }
+                let index = indices[t].get_or_insert_with(|| segment_index(&slices[t]));
+                let new: Vec<SplitPoint> = wanted[s]
+                    .iter()
+                    .filter_map(|split| {
+                        let (a, b) = slices[s].segment(split.segment);
+                        index.get(&segment_key(a, b)).map(|&segment| SplitPoint {
+                            segment,
+                            position: split.position,
+                        })
+                    })
+                    .collect();
+                let before = wanted[t].len();
+                wanted[t].extend(new);
+                canonicalise(&mut wanted[t]);
+                added |= wanted[t].len() != before;
+            }
+        }
+        if !added {
+            return;
+        }
+    }
 }
 
 /// Sorts split points by segment and position and removes duplicates, so that split sets can be
