@@ -29,13 +29,16 @@ pub fn json(data: &[u8]) {
     );
 }
 
-/// The whole pipeline: bytes → small stack → reconstruct → every invariant.
+/// The whole pipeline: bytes → small stack → reconstruct → every invariant (failures of the
+/// known open bugs excepted).
 pub fn pipeline(data: &[u8]) {
     let Some((stack, config)) = strata_tests::decode::stack_from_bytes(data) else {
         return;
     };
     let outcome = strata_tests::case::run(&stack, &config);
-    if outcome.is_failure() {
+    // A failure of an open bug (`strata_tests::known::OPEN_BUGS`, each with its fixture and
+    // ignored test) is not news; stopping on it would keep the fuzzer from finding the next one.
+    if outcome.is_failure() && strata_tests::known::known(&outcome).is_none() {
         panic!(
             "{} ({config:?}):\n{}\ninput:\n{}",
             outcome.class(),
