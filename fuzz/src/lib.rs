@@ -48,7 +48,11 @@ pub fn pipeline(data: &[u8]) {
     }
 }
 
+/// A target: its name (the directory name under `seeds/`, `regressions/` and `corpus/`) and
+/// entry point.
+pub type Target = (&'static str, fn(&[u8]));
+
 /// Every target by name, for the replay harness.
-pub fn targets() -> Vec<(&'static str, fn(&[u8]))> {
+pub fn targets() -> Vec<Target> {
     vec![("rtstruct", rtstruct), ("json", json), ("pipeline", pipeline)]
 }
