@@ -130,7 +130,7 @@ fn main() {
         .unwrap_or(10);
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let chosen: Vec<String> = std::env::args().skip(2).collect();
-    let targets: Vec<(&str, fn(&[u8]))> = strata_fuzz::targets()
+    let targets: Vec<strata_fuzz::Target> = strata_fuzz::targets()
         .into_iter()
         .filter(|(name, _)| chosen.is_empty() || chosen.iter().any(|c| c == name))
         .collect();
