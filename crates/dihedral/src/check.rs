@@ -35,10 +35,11 @@ pub fn self_intersections(mesh: &TriMesh) -> Vec<[u32; 2]> {
         let Some((tri, bbox)) = entry else { continue };
         grid.near(*bbox, &mut near);
         for &u in near.iter().filter(|&&u| u as usize > t) {
-            if let Some((other, other_box)) = &triangles[u as usize] {
-                if boxes_overlap(*bbox, *other_box) && triangles_conflict(tri, other) {
-                    out.push([t as u32, u]);
-                }
+            if let Some((other, other_box)) = &triangles[u as usize]
+                && boxes_overlap(*bbox, *other_box)
+                && triangles_conflict(tri, other)
+            {
+                out.push([t as u32, u]);
             }
         }
     }

@@ -133,7 +133,7 @@ fn pair_around_edge(
     uses: &[(u32, bool)],
 ) -> Option<Vec<(u32, u32)>> {
     let forward = uses.iter().filter(|u| u.1).count();
-    if uses.len() % 2 != 0 || forward * 2 != uses.len() {
+    if !uses.len().is_multiple_of(2) || forward * 2 != uses.len() {
         return None;
     }
     let a = mesh.positions[edge[0] as usize];

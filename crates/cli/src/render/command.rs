@@ -97,13 +97,13 @@ pub fn run(args: &RenderArgs, out: &mut impl Write) -> Result<(), RenderFailure>
             args.output.display()
         ))
     })?;
-    if let Some(histogram) = &args.histogram {
-        if picture_format(histogram) != Some(PictureFormat::Svg) {
-            return Err(bad(format!(
-                "the histogram {} must be an .svg file\n  help: name it .svg",
-                histogram.display()
-            )));
-        }
+    if let Some(histogram) = &args.histogram
+        && picture_format(histogram) != Some(PictureFormat::Svg)
+    {
+        return Err(bad(format!(
+            "the histogram {} must be an .svg file\n  help: name it .svg",
+            histogram.display()
+        )));
     }
     for (name, value) in [("azimuth", args.azimuth), ("elevation", args.elevation)] {
         if !value.is_finite() {

@@ -365,7 +365,7 @@ impl Reader<'_> {
                 }
             }
             _ => {
-                if indices.len() % 3 != 0 {
+                if !indices.len().is_multiple_of(3) {
                     return Err(in_json(format!(
                         "{what} has {} indices, not a multiple of 3",
                         indices.len()

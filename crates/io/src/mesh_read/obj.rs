@@ -96,10 +96,10 @@ pub(super) fn parse(bytes: &[u8], fallback_name: &str) -> Result<Vec<NamedMesh>,
             let mut rest = std::iter::once(comment)
                 .filter(|c| !c.is_empty())
                 .chain(words);
-            if rest.next() == Some("class") {
-                if let Some(named) = rest.next().and_then(class_from_word) {
-                    class = named;
-                }
+            if rest.next() == Some("class")
+                && let Some(named) = rest.next().and_then(class_from_word)
+            {
+                class = named;
             }
             continue;
         }

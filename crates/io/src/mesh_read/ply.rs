@@ -266,15 +266,14 @@ impl VertexLayout {
             ))?;
         }
         let class = scalar("class");
-        if let Some(p) = class {
-            if let Property::Scalar { ty, .. } = &element.properties[p] {
-                if !ty.is_integer() {
-                    return Err((
-                        Some(Place::Line(element.line)),
-                        syntax("the vertex property \"class\" must be an integer type"),
-                    ));
-                }
-            }
+        if let Some(p) = class
+            && let Property::Scalar { ty, .. } = &element.properties[p]
+            && !ty.is_integer()
+        {
+            return Err((
+                Some(Place::Line(element.line)),
+                syntax("the vertex property \"class\" must be an integer type"),
+            ));
         }
         Ok(VertexLayout { axes, class })
     }
@@ -451,10 +450,10 @@ fn parse_header(bytes: &[u8]) -> Result<Header, ParseError> {
                         )));
                     }
                 };
-                if let Property::List { count, .. } = &property {
-                    if !count.is_integer() {
-                        return Err(at(syntax("a list count must have an integer type")));
-                    }
+                if let Property::List { count, .. } = &property
+                    && !count.is_integer()
+                {
+                    return Err(at(syntax("a list count must have an integer type")));
                 }
                 let Some(element) = elements.last_mut() else {
                     return Err(at(syntax("a property line before any element line")));
