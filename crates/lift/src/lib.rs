@@ -473,17 +473,8 @@ fn lower_copy(
     i: usize,
     id: RegionId,
 ) -> Result<u32, LiftError> {
-    let place = v.lower.ok_or(LiftError::MissingContourPlace {
-        region: id,
-        vertex: i,
-        colour: v.colour,
-    })?;
-    let slice = spec.lower_slice.ok_or(LiftError::VertexOnEmptySlice {
-        region: id,
-        vertex: i,
-        side: "lower",
-    })?;
-    Ok(builder.contour_vertex(slice, spec.z_lower, place, v.position))
+    let side = (v.lower, spec.lower_slice, spec.z_lower, "lower");
+    contour_copy(builder, side, v, i, id)
 }
 
 fn upper_copy(
@@ -493,17 +484,30 @@ fn upper_copy(
     i: usize,
     id: RegionId,
 ) -> Result<u32, LiftError> {
-    let place = v.upper.ok_or(LiftError::MissingContourPlace {
+    let side = (v.upper, spec.upper_slice, spec.z_upper, "upper");
+    contour_copy(builder, side, v, i, id)
+}
+
+/// The copy of region vertex `v` on one slice, given as (its place on that slice's contour,
+/// the slice, its height, "lower" or "upper").
+fn contour_copy(
+    builder: &mut PatchBuilder,
+    (place, slice, z, side): (Option<ContourPoint>, Option<u32>, f64, &'static str),
+    v: &RegionVertex,
+    i: usize,
+    id: RegionId,
+) -> Result<u32, LiftError> {
+    let place = place.ok_or(LiftError::MissingContourPlace {
         region: id,
         vertex: i,
         colour: v.colour,
     })?;
-    let slice = spec.upper_slice.ok_or(LiftError::VertexOnEmptySlice {
+    let slice = slice.ok_or(LiftError::VertexOnEmptySlice {
         region: id,
         vertex: i,
-        side: "upper",
+        side,
     })?;
-    Ok(builder.contour_vertex(slice, spec.z_upper, place, v.position))
+    Ok(builder.contour_vertex(slice, z, place, v.position))
 }
 
 /// Roof-internal dihedral angles (edges where both roof triangles use the same two lifted

@@ -332,9 +332,9 @@ fn a_frustum_lifts_its_annulus_with_green_midpoints() {
     );
 }
 
-#[test]
-fn crossing_squares_join_junction_copies_with_vertical_triangles() {
-    // Lower [0,2]², upper [1,3]²: the contours cross at (2,1) and (1,2).
+/// Lower [0,2]², upper [1,3]²: the contours cross at (2,1) and (1,2). Both rings split at the
+/// junctions, and the falling region (the lower square less the upper).
+fn crossing_squares() -> (SliceRing, SliceRing, ColouredPolygon) {
     let junctions = vec![p(2.0, 1.0), p(1.0, 2.0)];
     let lower = SliceRing {
         points: square(0.0, 0.0, 2.0, 2.0),
@@ -358,6 +358,13 @@ fn crossing_squares_join_junction_copies_with_vertical_triangles() {
         &lower,
         &upper,
     );
+    (lower, upper, falling)
+}
+
+#[test]
+fn crossing_squares_join_junction_copies_with_vertical_triangles() {
+    let (lower, upper, falling) = crossing_squares();
+    use Colour::{Blue, Red};
     let rising = region(
         &[
             p(2.0, 1.0),
@@ -447,29 +454,8 @@ fn a_taller_upper_slice_shares_a_wall_run_and_rises_above_it() {
 
 #[test]
 fn a_junction_without_a_green_neighbour_is_an_error_not_a_crack() {
-    let junctions = vec![p(2.0, 1.0), p(1.0, 2.0)];
-    let lower = SliceRing {
-        points: square(0.0, 0.0, 2.0, 2.0),
-        splits: junctions.clone(),
-    };
-    let upper = SliceRing {
-        points: square(1.0, 1.0, 3.0, 3.0),
-        splits: junctions,
-    };
+    let (_, _, falling) = crossing_squares();
     use Colour::{Blue, Red};
-    let falling = region(
-        &[
-            p(0.0, 0.0),
-            p(2.0, 0.0),
-            p(2.0, 1.0),
-            p(1.0, 1.0),
-            p(1.0, 2.0),
-            p(0.0, 2.0),
-        ],
-        &[Blue, Blue, Red, Red, Blue, Blue],
-        &lower,
-        &upper,
-    );
     // Fan from the corner (0,0) instead of a green point: the junction (2,1) then sits in a
     // single triangle (0,0),(2,0),(2,1)... and (0,0),(2,1),(1,1) — its wedge has no green edge.
     let mut t = star(&falling, p(0.5, 0.5));
@@ -511,29 +497,7 @@ fn a_junction_without_a_green_neighbour_is_an_error_not_a_crack() {
 
 #[test]
 fn distance_heights_stay_strictly_between_the_slices() {
-    let junctions = vec![p(2.0, 1.0), p(1.0, 2.0)];
-    let lower = SliceRing {
-        points: square(0.0, 0.0, 2.0, 2.0),
-        splits: junctions.clone(),
-    };
-    let upper = SliceRing {
-        points: square(1.0, 1.0, 3.0, 3.0),
-        splits: junctions,
-    };
-    use Colour::{Blue, Red};
-    let falling = region(
-        &[
-            p(0.0, 0.0),
-            p(2.0, 0.0),
-            p(2.0, 1.0),
-            p(1.0, 1.0),
-            p(1.0, 2.0),
-            p(0.0, 2.0),
-        ],
-        &[Blue, Blue, Red, Red, Blue, Blue],
-        &lower,
-        &upper,
-    );
+    let (_, _, falling) = crossing_squares();
     let t = star(&falling, p(0.3, 0.3));
     let overlay = LayerOverlay {
         falling: vec![falling],
