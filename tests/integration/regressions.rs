@@ -137,8 +137,8 @@ fn lone_triangle_slice_has_a_flat_roof_and_zero_volume() {
     assert_passes("lone-triangle-slice-has-a-flat-roof-and-zero-volume.json");
 }
 
+/// Fixed: the wedges of the vertical edge between two pinches get a midpoint each.
 #[test]
-#[ignore = "issue: a figure-eight contour leaves an edge with four triangles after sheet separation (lift)"]
 fn pinched_contour_leaves_an_edge_with_four_triangles() {
     assert_passes("pinched-contour-leaves-an-edge-with-four-triangles.json");
 }

@@ -23,21 +23,6 @@ pub struct OpenBug {
 
 /// Every open bug.
 pub const OPEN_BUGS: &[OpenBug] = &[
-    // A figure-eight ring (a contour through one point twice) between two triangles: one edge
-    // keeps three or more triangles after sheet separation.
-    OpenBug {
-        fixture: "pinched-contour-leaves-an-edge-with-four-triangles.json",
-        class: "not-watertight",
-        detail: "",
-        stage: "lift (separate_sheets) or overlay walls at the pinch",
-    },
-    // The same, with the optimiser on: it refuses a mesh that is not edge-manifold.
-    OpenBug {
-        fixture: "pinched-contour-leaves-an-edge-with-four-triangles.json",
-        class: "error optimise: the mesh is not edge-manifold: N edges have three or more triangles (first: [N, N])",
-        detail: "",
-        stage: "lift (separate_sheets) or overlay walls at the pinch",
-    },
     // A thin triangle: snapping to the object's grid makes the contour touch itself away
     // from a vertex, and the overlay gives up with a typed error instead of resolving it by
     // the fill rule.

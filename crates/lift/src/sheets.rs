@@ -9,12 +9,18 @@
 //! other way), and every vertex whose triangles then form several fans gets one copy per fan.
 //! The copies sit at the same position: the surface still touches itself there, as the input
 //! does, but each sheet is closed and manifold on its own.
+//!
+//! Splitting vertices is not always enough: a contour pinched at the same point in two
+//! neighbouring slices makes two wedges of solid touch along the vertical edge between the
+//! pinches while joining above and below it, so both ends of the edge have a single fan. Such
+//! an edge is split at its midpoint, one midpoint copy per wedge, which gives every wedge its
+//! own pair of edges.
 
 use std::cmp::Ordering;
 use std::collections::HashMap;
 
 use glam::DVec3;
-use strata_core::TriMesh;
+use strata_core::{TriMesh, VertexClass};
 use strata_core::checks::{EdgeTable, non_manifold_vertices};
 
 /// What the pass changed.
@@ -27,6 +33,8 @@ pub struct SheetSeparation {
     /// Edges whose triangles could not be paired (odd count or unbalanced orientation); left
     /// as they are.
     pub unpaired_edges: usize,
+    /// Midpoints added on edges whose wedges still shared both ends after vertex splitting.
+    pub edge_midpoints: usize,
 }
 
 /// Pairs the triangles around every over-used edge and splits vertices into one copy per fan.
@@ -48,6 +56,8 @@ pub fn separate_sheets_with(
     // partner[(t, slot)]: the triangle paired with t across its edge `slot` (corner slot →
     // corner slot + 1), for over-used edges only.
     let mut partner: HashMap<(u32, u8), u32> = HashMap::new();
+    // Every wedge (paired triangles with the slots of the shared edge) of every over-used edge.
+    let mut wedges: Vec<Vec<[(u32, u8); 2]>> = Vec::new();
     let mut candidates: Vec<u32> = non_manifold;
     for (edge, uses) in table.edges() {
         if uses.len() <= 2 {
@@ -58,10 +68,14 @@ pub fn separate_sheets_with(
         let uses: Vec<(u32, bool)> = uses.iter().collect();
         match pair_around_edge(mesh, edge, &uses) {
             Some(pairs) => {
+                let mut around = Vec::with_capacity(pairs.len());
                 for (t1, t2) in pairs {
-                    partner.insert((t1, edge_slot(mesh, t1, edge)), t2);
-                    partner.insert((t2, edge_slot(mesh, t2, edge)), t1);
+                    let (s1, s2) = (edge_slot(mesh, t1, edge), edge_slot(mesh, t2, edge));
+                    partner.insert((t1, s1), t2);
+                    partner.insert((t2, s2), t1);
+                    around.push([(t1, s1), (t2, s2)]);
                 }
+                wedges.push(around);
             }
             None => result.unpaired_edges += 1,
         }
@@ -96,7 +110,58 @@ pub fn separate_sheets_with(
             result.vertices_split += count - 1;
         }
     }
+    for around in &wedges {
+        result.edge_midpoints += split_wedges_sharing_both_ends(mesh, around);
+    }
     result
+}
+
+/// Gives every wedge around one over-used edge its own edge: when several wedges' triangles
+/// still use the same two vertices after vertex splitting, each of them gets a midpoint copy
+/// and its two triangles are halved there. (Every one, not all but one: the copies coincide,
+/// so the wedges still meet only at shared positions, never a vertex inside another's edge.)
+/// Returns the midpoints added.
+fn split_wedges_sharing_both_ends(mesh: &mut TriMesh, around: &[[(u32, u8); 2]]) -> usize {
+    let ends = |mesh: &TriMesh, (t, slot): (u32, u8)| {
+        let tri = mesh.triangles[t as usize];
+        let (a, b) = (tri[slot as usize], tri[(slot as usize + 1) % 3]);
+        [a.min(b), a.max(b)]
+    };
+    // A triangle already halved for another edge no longer has this edge in its slot; such a
+    // wedge is left alone (the mesh check then reports the edge).
+    let intact: Vec<([u32; 2], &[(u32, u8); 2])> = around
+        .iter()
+        .map(|wedge| (ends(mesh, wedge[0]), wedge))
+        .filter(|(edge, wedge)| ends(mesh, wedge[1]) == *edge)
+        .collect();
+    let mut added = 0;
+    for &(edge, wedge) in &intact {
+        if intact.iter().filter(|(other, _)| *other == edge).count() < 2 {
+            continue;
+        }
+        let (a, b) = (mesh.positions[edge[0] as usize], mesh.positions[edge[1] as usize]);
+        // The usual edge is vertical (between two pinches): its midpoint lies exactly on it,
+        // between the slices, a Steiner point. One within a slice would be a contour split.
+        let class = if a.z == b.z {
+            VertexClass::Split
+        } else {
+            VertexClass::Steiner
+        };
+        let middle = mesh.push_vertex((a + b) * 0.5, class);
+        for &(t, slot) in wedge {
+            let tri = mesh.triangles[t as usize];
+            let (p, q, r) = (
+                tri[slot as usize],
+                tri[(slot as usize + 1) % 3],
+                tri[(slot as usize + 2) % 3],
+            );
+            // p → q → r becomes p → m → r and m → q → r: same orientation.
+            mesh.triangles[t as usize] = [p, middle, r];
+            mesh.triangles.push([middle, q, r]);
+        }
+        added += 1;
+    }
+    added
 }
 
 /// For every vertex, the triangles using it (as corner lists: triangle and corner index).
@@ -316,6 +381,63 @@ mod tests {
         assert!(after.is_valid_solid(), "{after:?}");
         assert_eq!(after.components, 2);
         assert!((after.volume - 2.0).abs() < 1e-12);
+    }
+
+    /// The boundary of a union of unit voxels, welded by grid point.
+    fn voxel_surface(filled: &[[i32; 3]]) -> TriMesh {
+        // Corner i of a voxel is at (i & 1, i >> 1 & 1, i >> 2 & 1); faces as in `cuboid`,
+        // each with the neighbour it faces.
+        let faces: [([usize; 4], [i32; 3]); 6] = [
+            ([0, 2, 3, 1], [0, 0, -1]),
+            ([4, 5, 7, 6], [0, 0, 1]),
+            ([0, 1, 5, 4], [0, -1, 0]),
+            ([2, 6, 7, 3], [0, 1, 0]),
+            ([0, 4, 6, 2], [-1, 0, 0]),
+            ([1, 3, 7, 5], [1, 0, 0]),
+        ];
+        let mut mesh = TriMesh::default();
+        let mut index: HashMap<[i32; 3], u32> = HashMap::new();
+        for &[x, y, z] in filled {
+            for (quad, [dx, dy, dz]) in faces {
+                if filled.contains(&[x + dx, y + dy, z + dz]) {
+                    continue;
+                }
+                let corner = |i: usize| {
+                    let p = [x + (i & 1) as i32, y + (i >> 1 & 1) as i32, z + (i >> 2 & 1) as i32];
+                    *index.entry(p).or_insert_with(|| {
+                        let at = DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64);
+                        mesh.push_vertex(at, VertexClass::Contour)
+                    })
+                };
+                let [a, b, c, d] = quad.map(corner);
+                mesh.triangles.push([a, b, c]);
+                mesh.triangles.push([a, c, d]);
+            }
+        }
+        mesh
+    }
+
+    #[test]
+    fn wedges_touching_along_an_edge_but_joined_at_both_ends_get_a_midpoint() {
+        // Two full 2 × 2 slabs joined by two voxels that touch along the edge x = y = 1 between
+        // z = 1 and z = 2: both ends of that edge have one fan, so splitting vertices cannot
+        // separate its four triangles.
+        let mut filled = vec![[0, 0, 1], [1, 1, 1]];
+        for z in [0, 2] {
+            filled.extend([[0, 0, z], [1, 0, z], [0, 1, z], [1, 1, z]]);
+        }
+        let mut mesh = voxel_surface(&filled);
+        let before = check_mesh(&mesh);
+        assert_eq!(before.edges.non_manifold, 1, "{before:?}");
+        let result = separate_sheets(&mut mesh);
+        assert_eq!(result.shared_edges, 1);
+        assert_eq!(result.unpaired_edges, 0);
+        assert_eq!(result.edge_midpoints, 2);
+        let after = check_mesh(&mesh);
+        assert!(after.is_valid_solid(), "{after:?}");
+        assert_eq!(after.components, 1);
+        assert_eq!(after.genus(), Some(1));
+        assert!((after.volume - 10.0).abs() < 1e-12);
     }
 
     #[test]

@@ -105,9 +105,10 @@ pub(crate) fn reconstruct_object(
     );
     let non_manifold_count = non_manifold.len();
     let sheets = strata_lift::separate_sheets_with(&mut mesh, non_manifold, &table);
-    // With no vertex split the mesh is unchanged, and until the optimiser runs its topology is
-    // the one the table and the non-manifold count describe.
-    let mut reusable = (sheets.vertices_split == 0).then_some((table, non_manifold_count));
+    // With no vertex split and no edge halved the mesh is unchanged, and until the optimiser
+    // runs its topology is the one the table and the non-manifold count describe.
+    let unchanged = sheets.vertices_split == 0 && sheets.edge_midpoints == 0;
+    let mut reusable = unchanged.then_some((table, non_manifold_count));
     times.assemble = started.elapsed().as_secs_f64();
 
     let optimiser = match &options.optimise {

@@ -222,6 +222,9 @@ pub struct ObjectReport {
     pub touching_vertices_split: usize,
     /// Edges the input's touching made shared by more than two triangles before separation.
     pub touching_edges: usize,
+    /// Midpoint copies given to the wedges of such edges that still shared both ends after the
+    /// vertex copies (a contour pinched at the same point in neighbouring slices).
+    pub touching_edges_split: usize,
     /// Repairs made while normalising.
     pub repairs: Vec<RepairReport>,
     /// Per layer.
@@ -359,6 +362,7 @@ pub(crate) fn object_report(
         split_rounds,
         touching_vertices_split: sheets.vertices_split,
         touching_edges: sheets.shared_edges,
+        touching_edges_split: sheets.edge_midpoints,
         repairs,
         layers,
         optimiser: optimiser.as_ref().map(OptimiserSummary::from),
