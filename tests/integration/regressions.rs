@@ -143,10 +143,17 @@ fn pinched_contour_leaves_an_edge_with_four_triangles() {
     assert_passes("pinched-contour-leaves-an-edge-with-four-triangles.json");
 }
 
+/// Fixed: normalisation routes a segment through a vertex of its slice within two grid steps
+/// of it, so the sliver (one step wide) vanishes by the even-odd rule before any layer sees it.
 #[test]
-#[ignore = "issue: a sliver triangle snaps into a self-touching contour and the overlay fails instead of repairing it (overlay)"]
 fn sliver_triangle_snaps_into_a_self_touching_contour() {
     assert_passes("sliver-triangle-snaps-into-a-self-touching-contour.json");
+}
+
+#[test]
+#[ignore = "issue: a sliver's tip on another contour, crossed by the neighbouring slice, snaps into a self-touching contour (overlay)"]
+fn sliver_tip_on_another_contour_snaps_into_a_self_touching_contour() {
+    assert_passes("sliver-tip-on-another-contour-snaps-into-a-self-touching-contour.json");
 }
 
 /// Fixed: split points are shared by segments two neighbouring slices have in common, so no

@@ -23,17 +23,18 @@ pub struct OpenBug {
 
 /// Every open bug.
 pub const OPEN_BUGS: &[OpenBug] = &[
-    // A thin triangle: snapping to the object's grid makes the contour touch itself away
-    // from a vertex, and the overlay gives up with a typed error instead of resolving it by
-    // the fill rule.
+    // A sliver whose tip almost lies on another contour of its slice, where a contour of the
+    // neighbouring slice crosses both: the layer overlay's snapping makes the contour touch
+    // itself away from a vertex (normalisation routes segments through vertices within two
+    // grid steps, which is not enough here), and the overlay gives up with a typed error.
     OpenBug {
-        fixture: "sliver-triangle-snaps-into-a-self-touching-contour.json",
+        fixture: "sliver-tip-on-another-contour-snaps-into-a-self-touching-contour.json",
         class: "error overlay: snapping made the Upper contour touch itself at [N, N], away from its vertices",
         detail: "",
         stage: "overlay (normalisation / snapping)",
     },
     OpenBug {
-        fixture: "sliver-triangle-snaps-into-a-self-touching-contour.json",
+        fixture: "sliver-tip-on-another-contour-snaps-into-a-self-touching-contour.json",
         class: "error overlay: snapping made the Lower contour touch itself at [N, N], away from its vertices",
         detail: "",
         stage: "overlay (normalisation / snapping)",

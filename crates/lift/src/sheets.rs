@@ -20,8 +20,8 @@ use std::cmp::Ordering;
 use std::collections::HashMap;
 
 use glam::DVec3;
-use strata_core::{TriMesh, VertexClass};
 use strata_core::checks::{EdgeTable, non_manifold_vertices};
+use strata_core::{TriMesh, VertexClass};
 
 /// What the pass changed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -139,7 +139,10 @@ fn split_wedges_sharing_both_ends(mesh: &mut TriMesh, around: &[[(u32, u8); 2]])
         if intact.iter().filter(|(other, _)| *other == edge).count() < 2 {
             continue;
         }
-        let (a, b) = (mesh.positions[edge[0] as usize], mesh.positions[edge[1] as usize]);
+        let (a, b) = (
+            mesh.positions[edge[0] as usize],
+            mesh.positions[edge[1] as usize],
+        );
         // The usual edge is vertical (between two pinches): its midpoint lies exactly on it,
         // between the slices, a Steiner point. One within a slice would be a contour split.
         let class = if a.z == b.z {
@@ -403,7 +406,11 @@ mod tests {
                     continue;
                 }
                 let corner = |i: usize| {
-                    let p = [x + (i & 1) as i32, y + (i >> 1 & 1) as i32, z + (i >> 2 & 1) as i32];
+                    let p = [
+                        x + (i & 1) as i32,
+                        y + (i >> 1 & 1) as i32,
+                        z + (i >> 2 & 1) as i32,
+                    ];
                     *index.entry(p).or_insert_with(|| {
                         let at = DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64);
                         mesh.push_vertex(at, VertexClass::Contour)

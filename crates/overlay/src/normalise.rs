@@ -8,8 +8,10 @@ use i_overlay::core::overlay::ShapeType;
 use i_overlay::core::overlay_rule::OverlayRule;
 use strata_core::{Grid, NormalisedSlice, Repair, RepairKind, Slice};
 
-use crate::engine::{MAX_TAGGED_EDGES, Prov, edge_overlay, simple_polygons};
-use crate::grid::{GridMap, IPoint, key};
+use crate::engine::{
+    MAX_TAGGED_EDGES, Prov, RawPolygon, Records, RingEdge, edge_overlay, simple_polygons,
+};
+use crate::grid::{GridMap, IPoint, KeyMap, key};
 use crate::{OverlayError, OverlayOptions};
 
 /// Normalises one slice onto `grid` (step 1 of the pipeline).
@@ -76,30 +78,75 @@ pub fn normalise_slice(
     if total > MAX_TAGGED_EDGES {
         return Err(OverlayError::TooManyEdges { edges: total });
     }
-    let mut edge_ring: Vec<usize> = Vec::with_capacity(total);
-    let mut overlay = edge_overlay(total);
+    let mut edges: Vec<(IPoint, IPoint, usize)> = Vec::with_capacity(total);
     for (ring, points) in &kept {
         let n = points.len();
-        for i in 0..n {
-            let tag = edge_ring.len() as u32;
-            edge_ring.push(*ring);
-            overlay.add_edge(
-                InputEdge {
-                    a: points[i],
-                    b: points[(i + 1) % n],
-                    data: Prov::of(0, tag),
-                },
-                ShapeType::Subject,
-            );
-        }
+        edges.extend((0..n).map(|i| (points[i], points[(i + 1) % n], *ring)));
     }
-    let shapes = if total == 0 {
-        Vec::new()
-    } else {
-        overlay.build_vector_shapes(OverlayRule::Subject, FillRule::EvenOdd)
-    };
-    let records = overlay.into_data_store();
-    let polygons = simple_polygons(shapes, &|_| 0)?;
+    let (mut polygons, mut edge_ring, records) = even_odd(&edges)?;
+    let first_edge_ring = edge_ring.clone();
+    // A vertex a grid step or two from a segment of its own slice (a sliver, a contour that
+    // nearly touches itself) may be snapped onto that segment when the layer overlay adds the
+    // neighbouring slice's crossings, which would make the contour touch itself where it has no
+    // vertex. Route such segments through the vertex here, once for every layer, and overlay
+    // again: the touch becomes a pinch at a vertex (or the even-odd rule removes the sliver).
+    for _ in 0..MAX_TOUCH_ROUNDS {
+        let rings: Vec<&Vec<RingEdge>> = polygons
+            .iter()
+            .flat_map(|p| std::iter::once(&p.outer).chain(&p.holes))
+            .collect();
+        let points: Vec<Vec<IPoint>> = rings
+            .iter()
+            .map(|r| r.iter().map(|e| e.a).collect())
+            .collect();
+        let touches = near_touches(&points, TOUCH_REACH);
+        if touches.is_empty() {
+            break;
+        }
+        let input_ring = |r: usize, i: usize| {
+            rings[r][i]
+                .prov
+                .tag(0)
+                .map_or(0, |(edge, _)| edge_ring[edge as usize])
+        };
+        let mut through: KeyMap<(u32, u32), Vec<(i128, IPoint)>> = KeyMap::default();
+        for touch in &touches {
+            let (a, b) = (
+                input_ring(touch.vertex.0, touch.vertex.1),
+                input_ring(touch.segment.0, touch.segment.1),
+            );
+            report(if a == b {
+                RepairKey::SelfIntersection(a)
+            } else {
+                RepairKey::Overlap(a.min(b), a.max(b))
+            });
+            through
+                .entry((touch.segment.0 as u32, touch.segment.1 as u32))
+                .or_default()
+                .push((touch.along, touch.point));
+        }
+        edges.clear();
+        for (r, ring) in points.iter().enumerate() {
+            let n = ring.len();
+            for i in 0..n {
+                let id = input_ring(r, i);
+                let mut a = ring[i];
+                if let Some(splits) = through.get_mut(&(r as u32, i as u32)) {
+                    splits.sort_unstable_by_key(|&(along, p)| (along, key(p)));
+                    splits.dedup_by_key(|&mut (_, p)| key(p));
+                    for &(_, p) in splits.iter() {
+                        edges.push((a, p, id));
+                        a = p;
+                    }
+                }
+                edges.push((a, ring[(i + 1) % n], id));
+            }
+        }
+        if edges.len() > MAX_TAGGED_EDGES {
+            return Err(OverlayError::TooManyEdges { edges: edges.len() });
+        }
+        (polygons, edge_ring, _) = even_odd(&edges)?;
+    }
 
     // Which input ring each output edge came from, and the contacts between rings.
     let ring_of = |prov: Prov| prov.tag(0).map(|(edge, _)| edge_ring[edge as usize]);
@@ -123,17 +170,19 @@ pub fn normalise_slice(
         .iter()
         .flat_map(|(ring, points)| points.iter().map(move |p| (key(*p), *ring)))
         .collect();
+    // The contacts the first overlay found, against the edges it was given.
+    let first_ring_of = |prov: Prov| prov.tag(0).map(|(edge, _)| first_edge_ring[edge as usize]);
     contacts.extend(
         records
             .splits
             .iter()
-            .filter_map(|s| ring_of(s.prov).map(|ring| (key(s.p), ring))),
+            .filter_map(|s| first_ring_of(s.prov).map(|ring| (key(s.p), ring))),
     );
     contacts.sort_unstable();
     let mut pairs: BTreeSet<(usize, usize)> = records
         .merges
         .iter()
-        .filter_map(|(a, b)| Some(ordered(ring_of(*a)?, ring_of(*b)?)))
+        .filter_map(|(a, b)| Some(ordered(first_ring_of(*a)?, first_ring_of(*b)?)))
         .collect();
     for group in contacts.chunk_by(|a, b| a.0 == b.0) {
         for (i, a) in group.iter().enumerate() {
@@ -158,6 +207,121 @@ pub fn normalise_slice(
             .map(|(_, key)| key.into_repair())
             .collect(),
     })
+}
+
+/// How many times normalisation routes segments through nearby vertices and overlays again.
+const MAX_TOUCH_ROUNDS: usize = 4;
+/// Distance, in grid steps, within which a vertex pulls a segment of its own slice through
+/// itself: i_overlay's snap radius in its first three rounds (squared radius 1, 2, 4).
+const TOUCH_REACH: i128 = 2;
+
+/// The even-odd overlay of `edges` (each with its input ring): the simple polygons, the input
+/// ring of each tag, and the overlay's records of splits and merges.
+fn even_odd(
+    edges: &[(IPoint, IPoint, usize)],
+) -> Result<(Vec<RawPolygon>, Vec<usize>, Records), OverlayError> {
+    let mut edge_ring: Vec<usize> = Vec::with_capacity(edges.len());
+    let mut overlay = edge_overlay(edges.len());
+    for &(a, b, ring) in edges {
+        let tag = edge_ring.len() as u32;
+        edge_ring.push(ring);
+        overlay.add_edge(
+            InputEdge {
+                a,
+                b,
+                data: Prov::of(0, tag),
+            },
+            ShapeType::Subject,
+        );
+    }
+    let shapes = if edges.is_empty() {
+        Vec::new()
+    } else {
+        overlay.build_vector_shapes(OverlayRule::Subject, FillRule::EvenOdd)
+    };
+    let records = overlay.into_data_store();
+    Ok((simple_polygons(shapes, &|_| 0)?, edge_ring, records))
+}
+
+/// A vertex within reach of a segment of the same slice that does not end at it.
+struct Touch {
+    /// (ring, index) of the vertex.
+    vertex: (usize, usize),
+    /// (ring, index of its first vertex) of the segment.
+    segment: (usize, usize),
+    point: IPoint,
+    /// Where along the segment (the dot product with its direction), to order several.
+    along: i128,
+}
+
+/// Every vertex of `rings` within `reach` grid steps of a segment of `rings` that it is not an
+/// end of, with its projection strictly inside the segment. Candidates come from a uniform
+/// bucket grid of vertices, visited along each segment; the test itself is exact.
+fn near_touches(rings: &[Vec<IPoint>], reach: i128) -> Vec<Touch> {
+    let segments = || {
+        rings.iter().enumerate().flat_map(|(r, ring)| {
+            (0..ring.len()).map(move |i| (r, i, ring[i], ring[(i + 1) % ring.len()]))
+        })
+    };
+    let count: usize = rings.iter().map(Vec::len).sum();
+    if count == 0 {
+        return Vec::new();
+    }
+    let length = |a: IPoint, b: IPoint| {
+        (f64::from(b.x) - f64::from(a.x)).hypot(f64::from(b.y) - f64::from(a.y))
+    };
+    let total: f64 = segments().map(|(_, _, a, b)| length(a, b)).sum();
+    // About one segment length per bucket; at least four reaches, so that a point within reach
+    // of a sample lies in the sample's bucket or a neighbour.
+    let cell = (total / count as f64).max(4.0 * reach as f64).ceil();
+    let bucket = |x: f64, y: f64| ((x / cell).floor() as i64, (y / cell).floor() as i64);
+    let mut buckets: std::collections::HashMap<(i64, i64), Vec<(usize, usize)>> =
+        std::collections::HashMap::new();
+    for (r, ring) in rings.iter().enumerate() {
+        for (i, p) in ring.iter().enumerate() {
+            buckets
+                .entry(bucket(f64::from(p.x), f64::from(p.y)))
+                .or_default()
+                .push((r, i));
+        }
+    }
+    let mut touches = Vec::new();
+    let mut candidates: Vec<(usize, usize)> = Vec::new();
+    for (r, i, a, b) in segments() {
+        candidates.clear();
+        let samples = (length(a, b) / cell).ceil() as usize + 1;
+        for k in 0..=samples {
+            let t = k as f64 / samples as f64;
+            let x = f64::from(a.x) + t * (f64::from(b.x) - f64::from(a.x));
+            let y = f64::from(a.y) + t * (f64::from(b.y) - f64::from(a.y));
+            let (cx, cy) = bucket(x, y);
+            for dx in -1..=1 {
+                for dy in -1..=1 {
+                    if let Some(found) = buckets.get(&(cx + dx, cy + dy)) {
+                        candidates.extend_from_slice(found);
+                    }
+                }
+            }
+        }
+        candidates.sort_unstable();
+        candidates.dedup();
+        let d = (i128::from(b.x - a.x), i128::from(b.y - a.y));
+        let len2 = d.0 * d.0 + d.1 * d.1;
+        for &(vr, vi) in &candidates {
+            let v = rings[vr][vi];
+            let w = (i128::from(v.x - a.x), i128::from(v.y - a.y));
+            let (along, off) = (d.0 * w.0 + d.1 * w.1, d.0 * w.1 - d.1 * w.0);
+            if along > 0 && along < len2 && off * off <= reach * reach * len2 {
+                touches.push(Touch {
+                    vertex: (vr, vi),
+                    segment: (r, i),
+                    point: v,
+                    along,
+                });
+            }
+        }
+    }
+    touches
 }
 
 fn ordered(a: usize, b: usize) -> (usize, usize) {

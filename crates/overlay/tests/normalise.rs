@@ -230,3 +230,72 @@ fn bad_points_are_named() {
         Err(OverlayError::GridBitsOutOfRange { grid_bits: 31 })
     ));
 }
+
+#[test]
+fn a_vertex_a_grid_step_from_another_rings_edge_becomes_a_touch_at_that_vertex() {
+    // The triangle's apex lies one grid step above the square's top edge. Left alone, the layer
+    // overlay could snap the edge onto the apex where the square has no vertex; normalisation
+    // routes the edge through the apex instead, so the rings touch at a vertex of both.
+    let square = vec![[0.0, 0.0], [4.0, 0.0], [4.0, 4.0], [0.0, 4.0]];
+    let rings = |apex: [f64; 2]| vec![square.clone(), vec![apex, [1.0, 6.0], [3.0, 6.0]]];
+    // The grid depends only on the bounding box, which the apex does not change.
+    let object = strata_core::ContourObject {
+        name: "n".into(),
+        slices: vec![slice(0.0, &rings([2.0, 4.0]))],
+    };
+    let step = choose_grid(&object, &OverlayOptions::default())
+        .unwrap()
+        .step;
+    let apex = [2.0, 4.0 + step];
+    let n = normalise(&rings(apex));
+    let apex = DVec2::from(apex);
+    let uses = n.rings.iter().flatten().filter(|&&p| p == apex).count();
+    assert_eq!(uses, 2, "{:?}", n.rings);
+    assert!(
+        n.repairs
+            .contains(&repair(0, RepairKind::ResolvedRingOverlap { other: 1 })),
+        "{:?}",
+        n.repairs
+    );
+    assert!((n.area() - 18.0).abs() < 1e-6, "{}", n.area());
+}
+
+#[test]
+fn a_sliver_a_grid_step_wide_vanishes() {
+    // The third point is the midpoint of the other two, up to rounding: a triangle about one
+    // grid step wide on the grid of its object (whose other slice sets the bounding box),
+    // which the layer overlay's snapping would fold onto itself.
+    // (fixtures/regressions/sliver-triangle-snaps-into-a-self-touching-contour.json)
+    let sliver = slice(
+        1.0,
+        &[vec![
+            [202.92803382873535, 66.5972957611084],
+            [164.4357566833496, 56.389265060424805],
+            [183.68189430236816, 61.4932804107666],
+        ]],
+    );
+    let other = slice(
+        0.0,
+        &[vec![
+            [93.59966659545898, 293.5477924346924],
+            [178.8073329925537, 154.64213943481445],
+            [178.3466510772705, 53.021934509277344],
+        ]],
+    );
+    let object = strata_core::ContourObject {
+        name: "n".into(),
+        slices: vec![other, sliver.clone()],
+    };
+    let options = OverlayOptions::default();
+    let grid = choose_grid(&object, &options).unwrap();
+    let n = normalise_slice(&sliver, &grid, &options).unwrap();
+    check_normalised_slice(&n).unwrap();
+    assert!(n.rings.is_empty(), "{:?}", n.rings);
+    assert_eq!(
+        n.repairs,
+        vec![
+            repair(0, RepairKind::ResolvedSelfIntersection),
+            repair(0, RepairKind::Vanished)
+        ]
+    );
+}
