@@ -37,6 +37,9 @@ pub struct SheetSeparation {
     pub edge_midpoints: usize,
 }
 
+/// Two triangles paired around an over-used edge, each with the slot of that edge.
+type Wedge = [(u32, u8); 2];
+
 /// Pairs the triangles around every over-used edge and splits vertices into one copy per fan.
 pub fn separate_sheets(mesh: &mut TriMesh) -> SheetSeparation {
     let candidates = non_manifold_vertices(mesh);
@@ -57,7 +60,7 @@ pub fn separate_sheets_with(
     // corner slot + 1), for over-used edges only.
     let mut partner: HashMap<(u32, u8), u32> = HashMap::new();
     // Every wedge (paired triangles with the slots of the shared edge) of every over-used edge.
-    let mut wedges: Vec<Vec<[(u32, u8); 2]>> = Vec::new();
+    let mut wedges: Vec<Vec<Wedge>> = Vec::new();
     let mut candidates: Vec<u32> = non_manifold;
     for (edge, uses) in table.edges() {
         if uses.len() <= 2 {
@@ -121,7 +124,7 @@ pub fn separate_sheets_with(
 /// and its two triangles are halved there. (Every one, not all but one: the copies coincide,
 /// so the wedges still meet only at shared positions, never a vertex inside another's edge.)
 /// Returns the midpoints added.
-fn split_wedges_sharing_both_ends(mesh: &mut TriMesh, around: &[[(u32, u8); 2]]) -> usize {
+fn split_wedges_sharing_both_ends(mesh: &mut TriMesh, around: &[Wedge]) -> usize {
     let ends = |mesh: &TriMesh, (t, slot): (u32, u8)| {
         let tri = mesh.triangles[t as usize];
         let (a, b) = (tri[slot as usize], tri[(slot as usize + 1) % 3]);
@@ -129,7 +132,7 @@ fn split_wedges_sharing_both_ends(mesh: &mut TriMesh, around: &[[(u32, u8); 2]])
     };
     // A triangle already halved for another edge no longer has this edge in its slot; such a
     // wedge is left alone (the mesh check then reports the edge).
-    let intact: Vec<([u32; 2], &[(u32, u8); 2])> = around
+    let intact: Vec<([u32; 2], &Wedge)> = around
         .iter()
         .map(|wedge| (ends(mesh, wedge[0]), wedge))
         .filter(|(edge, wedge)| ends(mesh, wedge[1]) == *edge)
