@@ -7,7 +7,7 @@ use std::path::Path;
 use strata::core::checks;
 use strata::{Caps, Options, Reconstruction, reconstruct};
 use strata_tests::case::{self, Config, Outcome};
-use strata_tests::invariants::check_object;
+use strata_tests::invariants::{CheckOptions, check_object, check_object_with};
 use strata_tests::{fixtures_dir, generate};
 
 fn options(caps: Caps) -> Options {
@@ -206,6 +206,44 @@ fn generated_meshes_are_identical_across_runs_and_thread_counts() {
                 file.display(),
                 if optimise { " --optimise" } else { "" }
             );
+        }
+    }
+}
+
+/// The paper's figure: the mean dihedral angle of its 3095 edges rose by 6.791177°.
+const PAPER_GAIN_DEG: f64 = 6.791177;
+
+/// Issue 7, item 3 on the pipeline's own fixtures: the optimiser (contours locked) raises the
+/// minimum dihedral angle and the mean of the worst 10 % of edges by more than the paper's gain.
+/// The pixel sphere does so with the defaults; the torus, whose flat-capped mesh has no edge
+/// below 120° and whose sharpest edges (cap meets wall) are contour edges, with tent caps,
+/// γ = 175° and 4 passes (figures in docs/QUALITY.md).
+#[test]
+fn the_optimiser_beats_the_paper_on_the_pixel_sphere_and_torus_fixtures() {
+    let cases = [
+        ("pixel-sphere.json", Caps::Flat, 120.0, 2),
+        ("torus.json", Caps::Tent, 175.0, 4),
+    ];
+    for (name, caps, target_angle, max_passes) in cases {
+        let read = strata::io::read_contours_json(&fixture(name)).expect("the fixture reads");
+        let options = Options {
+            optimise: Some(strata::dihedral::OptimiseOptions {
+                target_angle: f64::to_radians(target_angle),
+                max_passes,
+                ..strata::dihedral::OptimiseOptions::default()
+            }),
+            ..options(caps)
+        };
+        let result = reconstruct(&read.stack, &options).expect("the fixture reconstructs");
+        for object in &result.objects {
+            let findings = check_object_with(object, &CheckOptions::optimised());
+            assert!(findings.ok(), "{name}:\n{}", findings.summary());
+            let summary = object.report.optimiser.as_ref().expect("the optimiser ran");
+            let (before, after) = (&summary.before, &summary.after);
+            assert!(!summary.unlocked, "{name}");
+            assert!(after.min > before.min, "{name}: min {} → {}", before.min, after.min);
+            let gain = after.mean_worst_10pct - before.mean_worst_10pct;
+            assert!(gain > PAPER_GAIN_DEG, "{name}: worst-10 % mean gained only {gain}°");
         }
     }
 }
