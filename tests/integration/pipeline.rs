@@ -241,9 +241,17 @@ fn the_optimiser_beats_the_paper_on_the_pixel_sphere_and_torus_fixtures() {
             let summary = object.report.optimiser.as_ref().expect("the optimiser ran");
             let (before, after) = (&summary.before, &summary.after);
             assert!(!summary.unlocked, "{name}");
-            assert!(after.min > before.min, "{name}: min {} → {}", before.min, after.min);
+            assert!(
+                after.min > before.min,
+                "{name}: min {} → {}",
+                before.min,
+                after.min
+            );
             let gain = after.mean_worst_10pct - before.mean_worst_10pct;
-            assert!(gain > PAPER_GAIN_DEG, "{name}: worst-10 % mean gained only {gain}°");
+            assert!(
+                gain > PAPER_GAIN_DEG,
+                "{name}: worst-10 % mean gained only {gain}°"
+            );
         }
     }
 }

@@ -31,6 +31,13 @@ pub const ORACLE_GRID_STEPS: f64 = 2.0;
 /// the torture suite found layers where geo alone was off by 1e-8 of the slice area.)
 pub const ORACLE_STEP_OF_EXTENT: f64 = 1.0 / (1u64 << 26) as f64;
 
+/// Strata's own overlay rounds crossing points to the object's grid (at most √½ step away) and
+/// normalisation routes a segment through a vertex of its slice up to 2 steps from it, so its
+/// regions may differ from the exact difference by this many of its grid steps times the two
+/// slices' perimeters. (It matters for a tiny slice in a large object, whose grid is coarse
+/// for the slice: the torture suite found layers off by 8e-7 of such a slice's area.)
+pub const OVERLAY_GRID_STEPS: f64 = 2.0;
+
 fn perimeter(slice: &NormalisedSlice) -> f64 {
     slice
         .rings
@@ -304,7 +311,7 @@ pub fn check_object_with(result: &ObjectReconstruction, options: &CheckOptions) 
                 mesh,
                 [&diag.slices[k], &diag.slices[k + 1]],
                 &diag.layers[k],
-                k,
+                (k, diag.grid.step),
                 &mut v,
             );
         }
@@ -468,7 +475,7 @@ fn shadow_tiling(
     mesh: &TriMesh,
     [lower, upper]: [&NormalisedSlice; 2],
     layer: &LayerOverlay,
-    k: usize,
+    (k, grid_step): (usize, f64),
     v: &mut Report,
 ) {
     let (mut up, mut down) = (0.0, 0.0);
@@ -513,7 +520,8 @@ fn shadow_tiling(
         .max(f64::MIN_POSITIVE);
     let oracle_step = extent([lower, upper]) * ORACLE_STEP_OF_EXTENT;
     let slack = AREA_TOLERANCE * scale
-        + ORACLE_GRID_STEPS * oracle_step * (perimeter(lower) + perimeter(upper));
+        + (ORACLE_GRID_STEPS * oracle_step + OVERLAY_GRID_STEPS * grid_step)
+            * (perimeter(lower) + perimeter(upper));
     let overlay_area = |regions: &[ColouredPolygon]| regions.iter().map(|r| r.area()).sum::<f64>();
     let overlay = [overlay_area(&layer.falling), overlay_area(&layer.rising)];
     for ((what, got, want), from_overlay) in [("falling", up, falling), ("rising", down, rising)]

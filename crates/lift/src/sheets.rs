@@ -119,11 +119,11 @@ pub fn separate_sheets_with(
     result
 }
 
-/// Gives every wedge around one over-used edge its own edge: when several wedges' triangles
-/// still use the same two vertices after vertex splitting, each of them gets a midpoint copy
-/// and its two triangles are halved there. (Every one, not all but one: the copies coincide,
-/// so the wedges still meet only at shared positions, never a vertex inside another's edge.)
-/// Returns the midpoints added.
+/// Gives every wedge around one over-used edge its own edge: when two wedges' triangles still
+/// use the same two vertices after vertex splitting, every wedge of the edge gets a midpoint
+/// copy and its two triangles are halved there. (Every one, not all but one: the copies
+/// coincide, so the wedges still meet only at shared positions, never a vertex inside another's
+/// edge.) Returns the midpoints added.
 fn split_wedges_sharing_both_ends(mesh: &mut TriMesh, around: &[Wedge]) -> usize {
     let ends = |mesh: &TriMesh, (t, slot): (u32, u8)| {
         let tri = mesh.triangles[t as usize];
@@ -137,11 +137,17 @@ fn split_wedges_sharing_both_ends(mesh: &mut TriMesh, around: &[Wedge]) -> usize
         .map(|wedge| (ends(mesh, wedge[0]), wedge))
         .filter(|(edge, wedge)| ends(mesh, wedge[1]) == *edge)
         .collect();
+    let shared = intact
+        .iter()
+        .enumerate()
+        .any(|(i, (edge, _))| intact[..i].iter().any(|(other, _)| other == edge));
+    if !shared {
+        return 0;
+    }
+    // Every wedge is split, also one whose ends vertex splitting already separated: its edge
+    // runs through the same points, and the midpoint copies must coincide on all of them.
     let mut added = 0;
     for &(edge, wedge) in &intact {
-        if intact.iter().filter(|(other, _)| *other == edge).count() < 2 {
-            continue;
-        }
         let (a, b) = (
             mesh.positions[edge[0] as usize],
             mesh.positions[edge[1] as usize],

@@ -234,6 +234,8 @@ pub struct ObjectReconstruction {
 /// Intermediate results kept for invariant checks.
 #[derive(Debug, Clone)]
 pub struct Diagnostics {
+    /// The object's overlay grid (every 2D point of the mesh's contours lies on it).
+    pub grid: strata_core::Grid,
     /// The normalised slices.
     pub slices: Vec<NormalisedSlice>,
     /// For each slice, every point its contour is split at, sorted.

@@ -160,6 +160,7 @@ pub(crate) fn reconstruct_object(
         times,
     );
     let diagnostics = options.keep_diagnostics.then(|| Diagnostics {
+        grid,
         slices,
         splits,
         layers: layers.into_iter().map(|l| l.overlay).collect(),
