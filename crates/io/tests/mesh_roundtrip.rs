@@ -872,3 +872,52 @@ fn a_durable_write_replaces_the_target() {
     assert!(std::fs::read(&target).unwrap().starts_with(b"# strata-io"));
     assert_eq!(files_in(dir.path()), ["out.obj"]);
 }
+
+// ---------------------------------------------------------------- blocks and threads
+
+/// A mesh large enough that every format is encoded in many blocks, with class runs that
+/// straddle block boundaries.
+fn many_block_meshes() -> Vec<NamedMesh> {
+    let mut ring = torus(500.0, 120.0, 160, 90);
+    for (i, class) in ring.classes.iter_mut().enumerate() {
+        *class = CLASSES[(i / 7) % 4];
+    }
+    vec![
+        NamedMesh {
+            name: "big torus".into(),
+            mesh: ring,
+        },
+        sample_meshes().swap_remove(0),
+    ]
+}
+
+#[test]
+fn blocks_encoded_in_parallel_give_the_same_file_on_any_thread_count() {
+    let dir = tempfile::tempdir().unwrap();
+    let meshes = many_block_meshes();
+    let on_threads = |threads: usize, format: MeshFormat| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let file = format!("t{threads}.{}", format.extension());
+        pool.install(|| write(dir.path(), &file, &meshes, format).1)
+    };
+    for format in MeshFormat::ALL {
+        let one = on_threads(1, format);
+        assert_eq!(one, on_threads(3, format), "{format}");
+        if format == MeshFormat::Obj {
+            let text = String::from_utf8(one).unwrap();
+            let all = concatenated(&meshes);
+            assert_eq!(obj_classes(&text), all.classes);
+            // One comment per run of one class within an object, none repeated at a block
+            // boundary.
+            let runs: usize = meshes
+                .iter()
+                .map(|m| 1 + m.mesh.classes.windows(2).filter(|w| w[0] != w[1]).count())
+                .sum();
+            let comments = text.lines().filter(|l| l.starts_with("# class ")).count();
+            assert_eq!(comments, runs);
+        }
+    }
+}

@@ -290,25 +290,29 @@ fn write_object<W: Write>(
     origin: DVec3,
     options: &WriteOptions,
 ) -> io::Result<()> {
-    write_records(out, &mesh.positions, |&p| {
-        f32x3_bytes(local_position(p, origin))
+    let vertices = mesh.positions.len();
+    write_records(out, vertices, |v| {
+        f32x3_bytes(local_position(mesh.positions[v], origin))
     })?;
     if options.normals {
-        write_records(out, vertex_normals(mesh), |n| {
-            f32x3_bytes(n.as_vec3().to_array())
+        let normals = vertex_normals(mesh);
+        write_records(out, vertices, |v| {
+            f32x3_bytes(normals[v].as_vec3().to_array())
         })?;
     }
     if options.vertex_colours {
-        write_records(out, &mesh.classes, |&class| class_colour(class))?;
+        write_records(out, vertices, |v| class_colour(mesh.classes[v]))?;
     }
     if options.vertex_classes {
-        write_records(out, &mesh.classes, |&class| {
+        write_records(out, vertices, |v| {
             let mut element = [0u8; CLASS_STRIDE];
-            element[0] = class_code(class);
+            element[0] = class_code(mesh.classes[v]);
             element
         })?;
     }
-    write_records(out, &mesh.triangles, |&t| u32x3_bytes(t))
+    write_records(out, mesh.triangles.len(), |t| {
+        u32x3_bytes(mesh.triangles[t])
+    })
 }
 
 /// The origin of an object's positions: the centre of its bounds rounded to `f32`, so that the

@@ -12,9 +12,11 @@ mod stl;
 use std::borrow::Cow;
 use std::fmt;
 use std::io::{self, Write};
+use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
+use rayon::prelude::*;
 use strata_core::{DVec3, NamedMesh, TriMesh, VertexClass};
 use thiserror::Error;
 
@@ -400,22 +402,67 @@ fn face_normal([a, b, c]: [DVec3; 3]) -> DVec3 {
 /// Bytes of encoded records collected before one `write_all`.
 const RECORD_CHUNK_BYTES: usize = 1 << 16;
 
-/// Writes one fixed-size record per item: records are encoded into a reused chunk that is
-/// written whole, so the per-record cost is a copy, not a writer call.
-fn write_records<W: Write, T, const N: usize>(
+/// Encodes `count` items in blocks of about [`RECORD_CHUNK_BYTES`] (`item_bytes` is a typical
+/// item's size) on rayon's threads and writes the blocks in order: while one batch of blocks is
+/// written on this thread, the next batch is encoded. `encode` appends the bytes of a range of
+/// items; the file is the one a serial loop over the items would write, whatever the thread
+/// count, and memory stays at two batches.
+fn write_blocks<W: Write>(
     out: &mut W,
-    items: impl IntoIterator<Item = T>,
-    encode: impl Fn(T) -> [u8; N],
+    count: usize,
+    item_bytes: usize,
+    encode: impl Fn(Range<usize>, &mut Vec<u8>) + Sync,
 ) -> io::Result<()> {
-    let mut chunk = Vec::with_capacity(RECORD_CHUNK_BYTES + N);
-    for item in items {
-        chunk.extend_from_slice(&encode(item));
-        if chunk.len() >= RECORD_CHUNK_BYTES {
-            out.write_all(&chunk)?;
-            chunk.clear();
-        }
+    if count == 0 {
+        return Ok(());
     }
-    out.write_all(&chunk)
+    let block_items = (RECORD_CHUNK_BYTES / item_bytes.max(1)).max(1);
+    let blocks = count.div_ceil(block_items);
+    // Enough blocks per batch to keep every thread busy while one block is written.
+    let batch = 4 * rayon::current_num_threads().max(1);
+    let encode_batch = |first: usize, buffers: &mut Vec<Vec<u8>>| {
+        buffers.resize_with(batch.min(blocks - first), Vec::new);
+        buffers.par_iter_mut().enumerate().for_each(|(i, buffer)| {
+            let start = (first + i) * block_items;
+            buffer.clear();
+            encode(start..(start + block_items).min(count), buffer);
+        });
+    };
+    let mut ready = Vec::new();
+    encode_batch(0, &mut ready);
+    let mut next = ready.len();
+    let mut spare: Vec<Vec<u8>> = Vec::new();
+    loop {
+        let more = next < blocks;
+        let mut written = Ok(());
+        // The writer stays on this thread (it need not be Send); the encoding is spawned.
+        rayon::in_place_scope(|scope| {
+            if more {
+                scope.spawn(|_| encode_batch(next, &mut spare));
+            }
+            written = ready.iter().try_for_each(|block| out.write_all(block));
+        });
+        written?;
+        if !more {
+            return Ok(());
+        }
+        std::mem::swap(&mut ready, &mut spare);
+        next += ready.len();
+    }
+}
+
+/// Writes one fixed-size record per item `0..count` with [`write_blocks`].
+fn write_records<W: Write, const N: usize>(
+    out: &mut W,
+    count: usize,
+    encode: impl Fn(usize) -> [u8; N] + Sync,
+) -> io::Result<()> {
+    write_blocks(out, count, N, |range, buffer| {
+        buffer.reserve(range.len() * N);
+        for i in range {
+            buffer.extend_from_slice(&encode(i));
+        }
+    })
 }
 
 /// Little-endian bytes of three `f32`s.

@@ -18,9 +18,14 @@
 
 use std::io::{self, Write};
 
-use strata_core::{NamedMesh, VertexClass};
+use strata_core::NamedMesh;
 
-use super::{RECORD_CHUNK_BYTES, WriteOptions, class_word, line_safe_name};
+use super::{WriteOptions, class_word, line_safe_name, write_blocks};
+
+/// A typical `v` line's length (three shortest round-trip doubles).
+const VERTEX_TEXT_BYTES: usize = 60;
+/// A typical `f` line's length.
+const FACE_TEXT_BYTES: usize = 25;
 
 pub(super) fn write<W: Write>(
     out: &mut W,
@@ -30,50 +35,47 @@ pub(super) fn write<W: Write>(
     writeln!(out, "# strata-io {}", env!("CARGO_PKG_VERSION"))?;
     // OBJ indices are 1-based and count every `v` line before them in the file.
     let mut first_index: u64 = 1;
-    let mut chunk = Vec::with_capacity(RECORD_CHUNK_BYTES + 256);
-    let mut number = zmij::Buffer::new();
     for (index, named) in meshes.iter().enumerate() {
         writeln!(out, "o {}", line_safe_name(index, &named.name))?;
         let mesh = &named.mesh;
-        let mut current_class: Option<VertexClass> = None;
-        for (p, &class) in mesh.positions.iter().zip(&mesh.classes) {
-            if options.vertex_classes && current_class != Some(class) {
-                chunk.extend_from_slice(b"# class ");
-                chunk.extend_from_slice(class_word(class).as_bytes());
-                chunk.push(b'\n');
-                current_class = Some(class);
+        write_blocks(
+            out,
+            mesh.positions.len(),
+            VERTEX_TEXT_BYTES,
+            |range, text| {
+                let mut number = zmij::Buffer::new();
+                // A block continues the class run of the vertex before it.
+                let mut current_class = range.start.checked_sub(1).map(|v| mesh.classes[v]);
+                for v in range {
+                    let class = mesh.classes[v];
+                    if options.vertex_classes && current_class != Some(class) {
+                        text.extend_from_slice(b"# class ");
+                        text.extend_from_slice(class_word(class).as_bytes());
+                        text.push(b'\n');
+                        current_class = Some(class);
+                    }
+                    text.push(b'v');
+                    for value in mesh.positions[v].to_array() {
+                        text.push(b' ');
+                        // write_meshes checked that every coordinate is finite.
+                        text.extend_from_slice(number.format_finite(value).as_bytes());
+                    }
+                    text.push(b'\n');
+                }
+            },
+        )?;
+        let first = first_index;
+        write_blocks(out, mesh.triangles.len(), FACE_TEXT_BYTES, |range, text| {
+            for t in &mesh.triangles[range] {
+                text.push(b'f');
+                for &v in t {
+                    text.push(b' ');
+                    push_decimal(text, first + u64::from(v));
+                }
+                text.push(b'\n');
             }
-            chunk.push(b'v');
-            for value in p.to_array() {
-                chunk.push(b' ');
-                // write_meshes checked that every coordinate is finite.
-                chunk.extend_from_slice(number.format_finite(value).as_bytes());
-            }
-            chunk.push(b'\n');
-            flush_full(out, &mut chunk)?;
-        }
-        for t in &mesh.triangles {
-            chunk.push(b'f');
-            for &v in t {
-                chunk.push(b' ');
-                push_decimal(&mut chunk, first_index + u64::from(v));
-            }
-            chunk.push(b'\n');
-            flush_full(out, &mut chunk)?;
-        }
-        out.write_all(&chunk)?;
-        chunk.clear();
+        })?;
         first_index += mesh.positions.len() as u64;
-    }
-    Ok(())
-}
-
-/// Writes `chunk` out once it is full.
-#[inline]
-fn flush_full<W: Write>(out: &mut W, chunk: &mut Vec<u8>) -> io::Result<()> {
-    if chunk.len() >= RECORD_CHUNK_BYTES {
-        out.write_all(chunk)?;
-        chunk.clear();
     }
     Ok(())
 }

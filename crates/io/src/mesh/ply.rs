@@ -77,26 +77,26 @@ pub(super) fn write<W: Write>(
     };
     for named in meshes {
         let mesh = &named.mesh;
+        let vertices = mesh.positions.len();
         if options.vertex_classes {
-            let vertices = mesh.positions.iter().zip(&mesh.classes);
-            write_records(out, vertices, |(p, &class)| {
+            write_records(out, vertices, |v| {
                 let mut record = [0u8; 25];
-                record[..24].copy_from_slice(&position_bytes(p));
-                record[24] = class_code(class);
+                record[..24].copy_from_slice(&position_bytes(&mesh.positions[v]));
+                record[24] = class_code(mesh.classes[v]);
                 record
             })?;
         } else {
-            write_records(out, &mesh.positions, position_bytes)?;
+            write_records(out, vertices, |v| position_bytes(&mesh.positions[v]))?;
         }
     }
     // write_meshes checked that the total vertex count fits in u32.
     let mut offset: u32 = 0;
     for named in meshes {
         let mesh = &named.mesh;
-        write_records(out, &mesh.triangles, |t| {
+        write_records(out, mesh.triangles.len(), |t| {
             let mut record = [0u8; 13];
             record[0] = 3;
-            record[1..].copy_from_slice(&u32x3_bytes(t.map(|v| offset + v)));
+            record[1..].copy_from_slice(&u32x3_bytes(mesh.triangles[t].map(|v| offset + v)));
             record
         })?;
         offset = offset.wrapping_add(mesh.vertex_count() as u32);

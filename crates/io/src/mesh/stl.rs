@@ -12,9 +12,11 @@ use std::io::{self, Write};
 
 use strata_core::{DVec3, NamedMesh};
 
-use super::{RECORD_CHUNK_BYTES, f32x3_bytes, face_normal, line_safe_name, write_records};
+use super::{f32x3_bytes, face_normal, line_safe_name, write_blocks, write_records};
 
 const HEADER_BYTES: usize = 80;
+/// A typical ASCII facet's length (seven lines, twelve numbers).
+const FACET_TEXT_BYTES: usize = 250;
 
 pub(super) fn write_binary<W: Write>(out: &mut W, meshes: &[NamedMesh]) -> io::Result<()> {
     let mut header = [0u8; HEADER_BYTES];
@@ -29,7 +31,7 @@ pub(super) fn write_binary<W: Write>(out: &mut W, meshes: &[NamedMesh]) -> io::R
     out.write_all(&count.to_le_bytes())?;
     for named in meshes {
         let mesh = &named.mesh;
-        write_records(out, 0..mesh.triangle_count(), |t| {
+        write_records(out, mesh.triangle_count(), |t| {
             let corners = mesh.corners(t);
             let mut facet = [0u8; 50];
             let vectors = std::iter::once(face_normal(corners)).chain(corners);
@@ -46,30 +48,26 @@ pub(super) fn write_binary<W: Write>(out: &mut W, meshes: &[NamedMesh]) -> io::R
 pub(super) fn write_ascii<W: Write>(out: &mut W, meshes: &[NamedMesh]) -> io::Result<()> {
     let name = solid_name(meshes);
     writeln!(out, "solid {name}")?;
-    let mut text = Vec::with_capacity(RECORD_CHUNK_BYTES + 512);
-    let mut number = zmij::Buffer::new();
     for named in meshes {
         let mesh = &named.mesh;
-        for t in 0..mesh.triangle_count() {
-            let corners = mesh.corners(t);
-            write_vector(
-                &mut text,
-                "  facet normal",
-                face_normal(corners),
-                &mut number,
-            );
-            text.extend_from_slice(b"    outer loop\n");
-            for corner in corners {
-                write_vector(&mut text, "      vertex", corner, &mut number);
-            }
-            text.extend_from_slice(b"    endloop\n  endfacet\n");
-            if text.len() >= RECORD_CHUNK_BYTES {
-                out.write_all(&text)?;
-                text.clear();
-            }
-        }
+        write_blocks(
+            out,
+            mesh.triangle_count(),
+            FACET_TEXT_BYTES,
+            |range, text| {
+                let mut number = zmij::Buffer::new();
+                for t in range {
+                    let corners = mesh.corners(t);
+                    write_vector(text, "  facet normal", face_normal(corners), &mut number);
+                    text.extend_from_slice(b"    outer loop\n");
+                    for corner in corners {
+                        write_vector(text, "      vertex", corner, &mut number);
+                    }
+                    text.extend_from_slice(b"    endloop\n  endfacet\n");
+                }
+            },
+        )?;
     }
-    out.write_all(&text)?;
     writeln!(out, "endsolid {name}")?;
     Ok(())
 }
