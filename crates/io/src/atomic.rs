@@ -13,7 +13,7 @@ use thiserror::Error;
 
 /// Size of the write buffer: large enough that the per-call overhead of `write(2)` vanishes
 /// next to the encoding work, small enough to stay in cache.
-const BUFFER_BYTES: usize = 1 << 20;
+pub(crate) const BUFFER_BYTES: usize = 1 << 20;
 
 /// Which step of an atomic write failed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

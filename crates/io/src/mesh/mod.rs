@@ -399,10 +399,10 @@ fn face_normal([a, b, c]: [DVec3; 3]) -> DVec3 {
     (b - a).cross(c - a).normalize_or_zero()
 }
 
-/// Bytes of encoded records collected before one `write_all`.
-const RECORD_CHUNK_BYTES: usize = 1 << 16;
+/// Bytes of encoded items per block: small enough to stay in cache while it is encoded.
+const BLOCK_BYTES: usize = 1 << 16;
 
-/// Encodes `count` items in blocks of about [`RECORD_CHUNK_BYTES`] (`item_bytes` is a typical
+/// Encodes `count` items in blocks of about [`BLOCK_BYTES`] (`item_bytes` is a typical
 /// item's size) on rayon's threads and writes the blocks in order: while one batch of blocks is
 /// written on this thread, the next batch is encoded. `encode` appends the bytes of a range of
 /// items; the file is the one a serial loop over the items would write, whatever the thread
@@ -416,9 +416,11 @@ fn write_blocks<W: Write>(
     if count == 0 {
         return Ok(());
     }
-    let block_items = (RECORD_CHUNK_BYTES / item_bytes.max(1)).max(1);
+    let block_items = (BLOCK_BYTES / item_bytes.max(1)).max(1);
     let blocks = count.div_ceil(block_items);
-    // Enough blocks per batch to keep every thread busy while one block is written.
+    // Enough blocks per batch to keep every thread busy while one batch is written, and at
+    // least the atomic writer's buffer size, so that `BufWriter` passes the batch straight to
+    // the file in one vectored write instead of copying it into its buffer first.
     let batch = 4 * rayon::current_num_threads().max(1);
     let encode_batch = |first: usize, buffers: &mut Vec<Vec<u8>>| {
         buffers.resize_with(batch.min(blocks - first), Vec::new);

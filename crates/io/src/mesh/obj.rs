@@ -44,6 +44,8 @@ pub(super) fn write<W: Write>(
             VERTEX_TEXT_BYTES,
             |range, text| {
                 let mut number = zmij::Buffer::new();
+                // Each line is assembled on the stack and appended once.
+                let mut line = [0u8; VERTEX_LINE_MAX];
                 // A block continues the class run of the vertex before it.
                 let mut current_class = range.start.checked_sub(1).map(|v| mesh.classes[v]);
                 for v in range {
@@ -54,25 +56,33 @@ pub(super) fn write<W: Write>(
                         text.push(b'\n');
                         current_class = Some(class);
                     }
-                    text.push(b'v');
+                    line[0] = b'v';
+                    let mut end = 1;
                     for value in mesh.positions[v].to_array() {
-                        text.push(b' ');
                         // write_meshes checked that every coordinate is finite.
-                        text.extend_from_slice(number.format_finite(value).as_bytes());
+                        let digits = number.format_finite(value).as_bytes();
+                        line[end] = b' ';
+                        line[end + 1..end + 1 + digits.len()].copy_from_slice(digits);
+                        end += 1 + digits.len();
                     }
-                    text.push(b'\n');
+                    line[end] = b'\n';
+                    text.extend_from_slice(&line[..=end]);
                 }
             },
         )?;
         let first = first_index;
         write_blocks(out, mesh.triangles.len(), FACE_TEXT_BYTES, |range, text| {
+            // Each line is assembled on the stack and appended once.
+            let mut line = [0u8; FACE_LINE_MAX];
             for t in &mesh.triangles[range] {
-                text.push(b'f');
+                line[0] = b'f';
+                let mut end = 1;
                 for &v in t {
-                    text.push(b' ');
-                    push_decimal(text, first + u64::from(v));
+                    line[end] = b' ';
+                    end = put_decimal(&mut line, end + 1, first + u64::from(v));
                 }
-                text.push(b'\n');
+                line[end] = b'\n';
+                text.extend_from_slice(&line[..=end]);
             }
         })?;
         first_index += mesh.positions.len() as u64;
@@ -80,19 +90,36 @@ pub(super) fn write<W: Write>(
     Ok(())
 }
 
-/// Appends the decimal digits of `n` (faster than `write!`, which goes through `fmt`).
-fn push_decimal(line: &mut Vec<u8>, mut n: u64) {
-    let mut digits = [0u8; 20];
-    let mut start = digits.len();
-    loop {
-        start -= 1;
-        digits[start] = b'0' + (n % 10) as u8;
-        n /= 10;
-        if n == 0 {
-            break;
-        }
+/// The longest `v` line: three shortest round-trip doubles (at most 24 bytes each: zmij's
+/// buffer size, so the line cannot overflow), their spaces, `v` and the newline.
+const VERTEX_LINE_MAX: usize = 2 + 3 * 25;
+
+/// The longest `f` line: three 20-digit indices, their spaces, `f` and the newline.
+const FACE_LINE_MAX: usize = 2 + 3 * 21;
+
+/// Writes the decimal digits of `n` into `line` from `at`; returns the index after them.
+/// (Two digits per division, from a table of "00".."99": faster than `write!`.)
+fn put_decimal(line: &mut [u8; FACE_LINE_MAX], at: usize, mut n: u64) -> usize {
+    const PAIRS: &[u8; 200] = b"0001020304050607080910111213141516171819\
+        2021222324252627282930313233343536373839\
+        4041424344454647484950515253545556575859\
+        6061626364656667686970717273747576777879\
+        8081828384858687888990919293949596979899";
+    let digits = n.checked_ilog10().map_or(1, |log| log as usize + 1);
+    let mut end = at + digits;
+    while n >= 100 {
+        let pair = (n % 100) as usize * 2;
+        n /= 100;
+        end -= 2;
+        line[end..end + 2].copy_from_slice(&PAIRS[pair..pair + 2]);
     }
-    line.extend_from_slice(&digits[start..]);
+    if n >= 10 {
+        let pair = n as usize * 2;
+        line[end - 2..end].copy_from_slice(&PAIRS[pair..pair + 2]);
+    } else {
+        line[end - 1] = b'0' + n as u8;
+    }
+    at + digits
 }
 
 #[cfg(test)]
@@ -101,10 +128,15 @@ mod tests {
 
     #[test]
     fn decimals_are_plain_digits() {
-        for n in [0u64, 7, 10, 12345, u64::MAX] {
-            let mut line = Vec::new();
-            push_decimal(&mut line, n);
-            assert_eq!(String::from_utf8(line).unwrap(), n.to_string());
+        for n in [0u64, 7, 10, 99, 100, 12345, 1_000_000, u64::MAX] {
+            let mut line = [b'x'; FACE_LINE_MAX];
+            let end = put_decimal(&mut line, 3, n);
+            assert_eq!(&line[..3], b"xxx");
+            assert_eq!(
+                String::from_utf8(line[3..end].to_vec()).unwrap(),
+                n.to_string()
+            );
+            assert_eq!(line[end], b'x');
         }
     }
 }

@@ -56,14 +56,18 @@ pub(super) fn write_ascii<W: Write>(out: &mut W, meshes: &[NamedMesh]) -> io::Re
             FACET_TEXT_BYTES,
             |range, text| {
                 let mut number = zmij::Buffer::new();
+                // Each facet is assembled on the stack and appended once.
+                let mut facet = [0u8; FACET_MAX];
                 for t in range {
                     let corners = mesh.corners(t);
-                    write_vector(text, "  facet normal", face_normal(corners), &mut number);
-                    text.extend_from_slice(b"    outer loop\n");
+                    let normal = face_normal(corners);
+                    let mut end = put_vector(&mut facet, 0, FACET_START, normal, &mut number);
+                    end = put(&mut facet, end, OUTER_LOOP);
                     for corner in corners {
-                        write_vector(text, "      vertex", corner, &mut number);
+                        end = put_vector(&mut facet, end, VERTEX, corner, &mut number);
                     }
-                    text.extend_from_slice(b"    endloop\n  endfacet\n");
+                    end = put(&mut facet, end, FACET_END);
+                    text.extend_from_slice(&facet[..end]);
                 }
             },
         )?;
@@ -72,14 +76,37 @@ pub(super) fn write_ascii<W: Write>(out: &mut W, meshes: &[NamedMesh]) -> io::Re
     Ok(())
 }
 
-fn write_vector(text: &mut Vec<u8>, keyword: &str, v: DVec3, number: &mut zmij::Buffer) {
-    text.extend_from_slice(keyword.as_bytes());
+const FACET_START: &[u8] = b"  facet normal";
+const OUTER_LOOP: &[u8] = b"    outer loop\n";
+const VERTEX: &[u8] = b"      vertex";
+const FACET_END: &[u8] = b"    endloop\n  endfacet\n";
+/// The longest facet: the four lines with a vector (keyword, three numbers of at most 24 bytes
+/// each, zmij's buffer size, with their spaces, newline) and the two without.
+const FACET_MAX: usize = 4 * (16 + 3 * 25 + 1) + OUTER_LOOP.len() + FACET_END.len();
+
+/// Copies `bytes` into `facet` at `at`; returns the index after them.
+fn put(facet: &mut [u8; FACET_MAX], at: usize, bytes: &[u8]) -> usize {
+    facet[at..at + bytes.len()].copy_from_slice(bytes);
+    at + bytes.len()
+}
+
+/// Puts `keyword x y z` and a newline into `facet` at `at`; returns the index after them.
+fn put_vector(
+    facet: &mut [u8; FACET_MAX],
+    at: usize,
+    keyword: &[u8],
+    v: DVec3,
+    number: &mut zmij::Buffer,
+) -> usize {
+    let mut end = put(facet, at, keyword);
     for value in v.as_vec3().to_array() {
-        text.push(b' ');
         // write_meshes checked that every coordinate is finite as an f32.
-        text.extend_from_slice(number.format_finite(value).as_bytes());
+        let digits = number.format_finite(value).as_bytes();
+        facet[end] = b' ';
+        end = put(facet, end + 1, digits);
     }
-    text.push(b'\n');
+    facet[end] = b'\n';
+    end + 1
 }
 
 /// The object names, comma-separated (STL has one solid and no object names of its own).
