@@ -18,9 +18,14 @@
 
 use std::io::{self, Write};
 
-use strata_core::{NamedMesh, VertexClass};
+use strata_core::NamedMesh;
 
-use super::{RECORD_CHUNK_BYTES, WriteOptions, class_word, line_safe_name};
+use super::{WriteOptions, class_word, line_safe_name, write_blocks};
+
+/// A typical `v` line's length (three shortest round-trip doubles).
+const VERTEX_TEXT_BYTES: usize = 60;
+/// A typical `f` line's length.
+const FACE_TEXT_BYTES: usize = 25;
 
 pub(super) fn write<W: Write>(
     out: &mut W,
@@ -30,67 +35,91 @@ pub(super) fn write<W: Write>(
     writeln!(out, "# strata-io {}", env!("CARGO_PKG_VERSION"))?;
     // OBJ indices are 1-based and count every `v` line before them in the file.
     let mut first_index: u64 = 1;
-    let mut chunk = Vec::with_capacity(RECORD_CHUNK_BYTES + 256);
-    let mut number = zmij::Buffer::new();
     for (index, named) in meshes.iter().enumerate() {
         writeln!(out, "o {}", line_safe_name(index, &named.name))?;
         let mesh = &named.mesh;
-        let mut current_class: Option<VertexClass> = None;
-        for (p, &class) in mesh.positions.iter().zip(&mesh.classes) {
-            if options.vertex_classes && current_class != Some(class) {
-                chunk.extend_from_slice(b"# class ");
-                chunk.extend_from_slice(class_word(class).as_bytes());
-                chunk.push(b'\n');
-                current_class = Some(class);
+        write_blocks(
+            out,
+            mesh.positions.len(),
+            VERTEX_TEXT_BYTES,
+            |range, text| {
+                let mut number = zmij::Buffer::new();
+                // Each line is assembled on the stack and appended once.
+                let mut line = [0u8; VERTEX_LINE_MAX];
+                // A block continues the class run of the vertex before it.
+                let mut current_class = range.start.checked_sub(1).map(|v| mesh.classes[v]);
+                for v in range {
+                    let class = mesh.classes[v];
+                    if options.vertex_classes && current_class != Some(class) {
+                        text.extend_from_slice(b"# class ");
+                        text.extend_from_slice(class_word(class).as_bytes());
+                        text.push(b'\n');
+                        current_class = Some(class);
+                    }
+                    line[0] = b'v';
+                    let mut end = 1;
+                    for value in mesh.positions[v].to_array() {
+                        // write_meshes checked that every coordinate is finite.
+                        let digits = number.format_finite(value).as_bytes();
+                        line[end] = b' ';
+                        line[end + 1..end + 1 + digits.len()].copy_from_slice(digits);
+                        end += 1 + digits.len();
+                    }
+                    line[end] = b'\n';
+                    text.extend_from_slice(&line[..=end]);
+                }
+            },
+        )?;
+        let first = first_index;
+        write_blocks(out, mesh.triangles.len(), FACE_TEXT_BYTES, |range, text| {
+            // Each line is assembled on the stack and appended once.
+            let mut line = [0u8; FACE_LINE_MAX];
+            for t in &mesh.triangles[range] {
+                line[0] = b'f';
+                let mut end = 1;
+                for &v in t {
+                    line[end] = b' ';
+                    end = put_decimal(&mut line, end + 1, first + u64::from(v));
+                }
+                line[end] = b'\n';
+                text.extend_from_slice(&line[..=end]);
             }
-            chunk.push(b'v');
-            for value in p.to_array() {
-                chunk.push(b' ');
-                // write_meshes checked that every coordinate is finite.
-                chunk.extend_from_slice(number.format_finite(value).as_bytes());
-            }
-            chunk.push(b'\n');
-            flush_full(out, &mut chunk)?;
-        }
-        for t in &mesh.triangles {
-            chunk.push(b'f');
-            for &v in t {
-                chunk.push(b' ');
-                push_decimal(&mut chunk, first_index + u64::from(v));
-            }
-            chunk.push(b'\n');
-            flush_full(out, &mut chunk)?;
-        }
-        out.write_all(&chunk)?;
-        chunk.clear();
+        })?;
         first_index += mesh.positions.len() as u64;
     }
     Ok(())
 }
 
-/// Writes `chunk` out once it is full.
-#[inline]
-fn flush_full<W: Write>(out: &mut W, chunk: &mut Vec<u8>) -> io::Result<()> {
-    if chunk.len() >= RECORD_CHUNK_BYTES {
-        out.write_all(chunk)?;
-        chunk.clear();
-    }
-    Ok(())
-}
+/// The longest `v` line: three shortest round-trip doubles (at most 24 bytes each: zmij's
+/// buffer size, so the line cannot overflow), their spaces, `v` and the newline.
+const VERTEX_LINE_MAX: usize = 2 + 3 * 25;
 
-/// Appends the decimal digits of `n` (faster than `write!`, which goes through `fmt`).
-fn push_decimal(line: &mut Vec<u8>, mut n: u64) {
-    let mut digits = [0u8; 20];
-    let mut start = digits.len();
-    loop {
-        start -= 1;
-        digits[start] = b'0' + (n % 10) as u8;
-        n /= 10;
-        if n == 0 {
-            break;
-        }
+/// The longest `f` line: three 20-digit indices, their spaces, `f` and the newline.
+const FACE_LINE_MAX: usize = 2 + 3 * 21;
+
+/// Writes the decimal digits of `n` into `line` from `at`; returns the index after them.
+/// (Two digits per division, from a table of "00".."99": faster than `write!`.)
+fn put_decimal(line: &mut [u8; FACE_LINE_MAX], at: usize, mut n: u64) -> usize {
+    const PAIRS: &[u8; 200] = b"0001020304050607080910111213141516171819\
+        2021222324252627282930313233343536373839\
+        4041424344454647484950515253545556575859\
+        6061626364656667686970717273747576777879\
+        8081828384858687888990919293949596979899";
+    let digits = n.checked_ilog10().map_or(1, |log| log as usize + 1);
+    let mut end = at + digits;
+    while n >= 100 {
+        let pair = (n % 100) as usize * 2;
+        n /= 100;
+        end -= 2;
+        line[end..end + 2].copy_from_slice(&PAIRS[pair..pair + 2]);
     }
-    line.extend_from_slice(&digits[start..]);
+    if n >= 10 {
+        let pair = n as usize * 2;
+        line[end - 2..end].copy_from_slice(&PAIRS[pair..pair + 2]);
+    } else {
+        line[end - 1] = b'0' + n as u8;
+    }
+    at + digits
 }
 
 #[cfg(test)]
@@ -99,10 +128,15 @@ mod tests {
 
     #[test]
     fn decimals_are_plain_digits() {
-        for n in [0u64, 7, 10, 12345, u64::MAX] {
-            let mut line = Vec::new();
-            push_decimal(&mut line, n);
-            assert_eq!(String::from_utf8(line).unwrap(), n.to_string());
+        for n in [0u64, 7, 10, 99, 100, 12345, 1_000_000, u64::MAX] {
+            let mut line = [b'x'; FACE_LINE_MAX];
+            let end = put_decimal(&mut line, 3, n);
+            assert_eq!(&line[..3], b"xxx");
+            assert_eq!(
+                String::from_utf8(line[3..end].to_vec()).unwrap(),
+                n.to_string()
+            );
+            assert_eq!(line[end], b'x');
         }
     }
 }

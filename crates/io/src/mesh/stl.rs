@@ -12,9 +12,11 @@ use std::io::{self, Write};
 
 use strata_core::{DVec3, NamedMesh};
 
-use super::{RECORD_CHUNK_BYTES, f32x3_bytes, face_normal, line_safe_name, write_records};
+use super::{f32x3_bytes, face_normal, line_safe_name, write_blocks, write_records};
 
 const HEADER_BYTES: usize = 80;
+/// A typical ASCII facet's length (seven lines, twelve numbers).
+const FACET_TEXT_BYTES: usize = 250;
 
 pub(super) fn write_binary<W: Write>(out: &mut W, meshes: &[NamedMesh]) -> io::Result<()> {
     let mut header = [0u8; HEADER_BYTES];
@@ -29,7 +31,7 @@ pub(super) fn write_binary<W: Write>(out: &mut W, meshes: &[NamedMesh]) -> io::R
     out.write_all(&count.to_le_bytes())?;
     for named in meshes {
         let mesh = &named.mesh;
-        write_records(out, 0..mesh.triangle_count(), |t| {
+        write_records(out, mesh.triangle_count(), |t| {
             let corners = mesh.corners(t);
             let mut facet = [0u8; 50];
             let vectors = std::iter::once(face_normal(corners)).chain(corners);
@@ -46,42 +48,65 @@ pub(super) fn write_binary<W: Write>(out: &mut W, meshes: &[NamedMesh]) -> io::R
 pub(super) fn write_ascii<W: Write>(out: &mut W, meshes: &[NamedMesh]) -> io::Result<()> {
     let name = solid_name(meshes);
     writeln!(out, "solid {name}")?;
-    let mut text = Vec::with_capacity(RECORD_CHUNK_BYTES + 512);
-    let mut number = zmij::Buffer::new();
     for named in meshes {
         let mesh = &named.mesh;
-        for t in 0..mesh.triangle_count() {
-            let corners = mesh.corners(t);
-            write_vector(
-                &mut text,
-                "  facet normal",
-                face_normal(corners),
-                &mut number,
-            );
-            text.extend_from_slice(b"    outer loop\n");
-            for corner in corners {
-                write_vector(&mut text, "      vertex", corner, &mut number);
-            }
-            text.extend_from_slice(b"    endloop\n  endfacet\n");
-            if text.len() >= RECORD_CHUNK_BYTES {
-                out.write_all(&text)?;
-                text.clear();
-            }
-        }
+        write_blocks(
+            out,
+            mesh.triangle_count(),
+            FACET_TEXT_BYTES,
+            |range, text| {
+                let mut number = zmij::Buffer::new();
+                // Each facet is assembled on the stack and appended once.
+                let mut facet = [0u8; FACET_MAX];
+                for t in range {
+                    let corners = mesh.corners(t);
+                    let normal = face_normal(corners);
+                    let mut end = put_vector(&mut facet, 0, FACET_START, normal, &mut number);
+                    end = put(&mut facet, end, OUTER_LOOP);
+                    for corner in corners {
+                        end = put_vector(&mut facet, end, VERTEX, corner, &mut number);
+                    }
+                    end = put(&mut facet, end, FACET_END);
+                    text.extend_from_slice(&facet[..end]);
+                }
+            },
+        )?;
     }
-    out.write_all(&text)?;
     writeln!(out, "endsolid {name}")?;
     Ok(())
 }
 
-fn write_vector(text: &mut Vec<u8>, keyword: &str, v: DVec3, number: &mut zmij::Buffer) {
-    text.extend_from_slice(keyword.as_bytes());
+const FACET_START: &[u8] = b"  facet normal";
+const OUTER_LOOP: &[u8] = b"    outer loop\n";
+const VERTEX: &[u8] = b"      vertex";
+const FACET_END: &[u8] = b"    endloop\n  endfacet\n";
+/// The longest facet: the four lines with a vector (keyword, three numbers of at most 24 bytes
+/// each, zmij's buffer size, with their spaces, newline) and the two without.
+const FACET_MAX: usize = 4 * (16 + 3 * 25 + 1) + OUTER_LOOP.len() + FACET_END.len();
+
+/// Copies `bytes` into `facet` at `at`; returns the index after them.
+fn put(facet: &mut [u8; FACET_MAX], at: usize, bytes: &[u8]) -> usize {
+    facet[at..at + bytes.len()].copy_from_slice(bytes);
+    at + bytes.len()
+}
+
+/// Puts `keyword x y z` and a newline into `facet` at `at`; returns the index after them.
+fn put_vector(
+    facet: &mut [u8; FACET_MAX],
+    at: usize,
+    keyword: &[u8],
+    v: DVec3,
+    number: &mut zmij::Buffer,
+) -> usize {
+    let mut end = put(facet, at, keyword);
     for value in v.as_vec3().to_array() {
-        text.push(b' ');
         // write_meshes checked that every coordinate is finite as an f32.
-        text.extend_from_slice(number.format_finite(value).as_bytes());
+        let digits = number.format_finite(value).as_bytes();
+        facet[end] = b' ';
+        end = put(facet, end + 1, digits);
     }
-    text.push(b'\n');
+    facet[end] = b'\n';
+    end + 1
 }
 
 /// The object names, comma-separated (STL has one solid and no object names of its own).
