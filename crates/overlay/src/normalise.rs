@@ -22,7 +22,9 @@ use crate::{OverlayError, OverlayOptions};
 /// even-odd rule, which resolves self-intersections, overlapping and touching rings and nesting
 /// (a ring inside a hole is an island), whatever the orientation in the file. Crossing points
 /// become new vertices (snapped to the grid); every other surviving input vertex is kept, including
-/// collinear ones. Outer rings come out counter-clockwise and holes clockwise, each ring simple
+/// collinear ones. A segment that passes within two grid steps of another vertex of the slice is
+/// routed through that vertex and the rings are overlaid again, so that no later overlay can snap
+/// the contour into touching itself away from a vertex. Outer rings come out counter-clockwise and holes clockwise, each ring simple
 /// and starting at its smallest vertex (by x, then y); rings may touch each other at vertices.
 ///
 /// Every change is reported in [`NormalisedSlice::repairs`], sorted by input ring.
@@ -84,7 +86,39 @@ pub fn normalise_slice(
         edges.extend((0..n).map(|i| (points[i], points[(i + 1) % n], *ring)));
     }
     let (mut polygons, mut edge_ring, records) = even_odd(&edges)?;
-    let first_edge_ring = edge_ring.clone();
+    // The contacts between rings that the overlay found (touch routing below reports its own).
+    let mut contacts: Vec<(u64, usize)> = kept
+        .iter()
+        .flat_map(|(ring, points)| points.iter().map(move |p| (key(*p), *ring)))
+        .collect();
+    let first_ring_of = |prov: Prov| prov.tag(0).map(|(edge, _)| edge_ring[edge as usize]);
+    contacts.extend(
+        records
+            .splits
+            .iter()
+            .filter_map(|s| first_ring_of(s.prov).map(|ring| (key(s.p), ring))),
+    );
+    contacts.sort_unstable();
+    let mut pairs: BTreeSet<(usize, usize)> = records
+        .merges
+        .iter()
+        .filter_map(|(a, b)| Some(ordered(first_ring_of(*a)?, first_ring_of(*b)?)))
+        .collect();
+    for group in contacts.chunk_by(|a, b| a.0 == b.0) {
+        for (i, a) in group.iter().enumerate() {
+            for b in &group[i + 1..] {
+                pairs.insert(ordered(a.1, b.1));
+            }
+        }
+    }
+    for (a, b) in pairs {
+        report(if a == b {
+            RepairKey::SelfIntersection(a)
+        } else {
+            RepairKey::Overlap(a, b)
+        });
+    }
+
     // A vertex a grid step or two from a segment of its own slice (a sliver, a contour that
     // nearly touches itself) may be snapped onto that segment when the layer overlay adds the
     // neighbouring slice's crossings, which would make the contour touch itself where it has no
@@ -103,6 +137,7 @@ pub fn normalise_slice(
         if touches.is_empty() {
             break;
         }
+        // Every output edge comes from a tagged input edge; 0 is never used.
         let input_ring = |r: usize, i: usize| {
             rings[r][i]
                 .prov
@@ -166,39 +201,6 @@ pub fn normalise_slice(
             report(RepairKey::Vanished(*ring));
         }
     }
-    let mut contacts: Vec<(u64, usize)> = kept
-        .iter()
-        .flat_map(|(ring, points)| points.iter().map(move |p| (key(*p), *ring)))
-        .collect();
-    // The contacts the first overlay found, against the edges it was given.
-    let first_ring_of = |prov: Prov| prov.tag(0).map(|(edge, _)| first_edge_ring[edge as usize]);
-    contacts.extend(
-        records
-            .splits
-            .iter()
-            .filter_map(|s| first_ring_of(s.prov).map(|ring| (key(s.p), ring))),
-    );
-    contacts.sort_unstable();
-    let mut pairs: BTreeSet<(usize, usize)> = records
-        .merges
-        .iter()
-        .filter_map(|(a, b)| Some(ordered(first_ring_of(*a)?, first_ring_of(*b)?)))
-        .collect();
-    for group in contacts.chunk_by(|a, b| a.0 == b.0) {
-        for (i, a) in group.iter().enumerate() {
-            for b in &group[i + 1..] {
-                pairs.insert(ordered(a.1, b.1));
-            }
-        }
-    }
-    for (a, b) in pairs {
-        report(if a == b {
-            RepairKey::SelfIntersection(a)
-        } else {
-            RepairKey::Overlap(a, b)
-        });
-    }
-
     Ok(NormalisedSlice {
         z: slice.z,
         rings,
