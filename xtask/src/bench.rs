@@ -66,15 +66,8 @@ fn parse(args: &[String]) -> Result<Args, String> {
     };
     let mut it = args.iter();
     while let Some(arg) = it.next() {
-        let mut value = |what: &str| {
-            it.next()
-                .cloned()
-                .ok_or_else(|| format!("{arg} needs {what}"))
-        };
-        let number = |text: String| {
-            text.parse::<usize>()
-                .map_err(|_| format!("{arg} needs a whole number, not {text:?}"))
-        };
+        let mut value = |what: &str| crate::flag_value(&mut it, arg, what);
+        let number = |text: String| crate::whole_number::<usize>(arg, &text);
         match arg.as_str() {
             "--sizes" => {
                 parsed.sizes = value("a list of sizes")?

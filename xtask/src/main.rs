@@ -100,6 +100,23 @@ fn main() -> ExitCode {
 }
 
 /// The repository's root directory.
+/// The value after flag `arg` (`--cases 10`), or an error saying it needs `what`.
+pub(crate) fn flag_value(
+    rest: &mut std::slice::Iter<'_, String>,
+    arg: &str,
+    what: &str,
+) -> Result<String, String> {
+    rest.next()
+        .cloned()
+        .ok_or_else(|| format!("{arg} needs {what}"))
+}
+
+/// `text`, the value of flag `arg`, as a whole number.
+pub(crate) fn whole_number<T: std::str::FromStr>(arg: &str, text: &str) -> Result<T, String> {
+    text.parse()
+        .map_err(|_| format!("{arg} needs a whole number, not {text:?}"))
+}
+
 fn repo_root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
 }

@@ -14,6 +14,18 @@ pub(crate) type IPoint = IntPoint<i32>;
 /// coordinate in `-2^30 ..= 2^30 - 1`.
 pub(crate) const COORD_LIMIT: i64 = (1 << 30) - 1;
 
+/// `v` against segment `a → b`, exactly: `Some((along, off))` when `v` projects strictly inside
+/// the segment (`along`, the dot product with `b − a`, is in `(0, |b − a|²)`) and lies within
+/// `reach` grid steps of its line (`off`, the cross product, has `off² ≤ reach² |b − a|²`).
+#[inline]
+pub(crate) fn near_segment(a: IPoint, b: IPoint, v: IPoint, reach: i128) -> Option<(i128, i128)> {
+    let d = (i128::from(b.x - a.x), i128::from(b.y - a.y));
+    let w = (i128::from(v.x - a.x), i128::from(v.y - a.y));
+    let len2 = d.0 * d.0 + d.1 * d.1;
+    let (along, off) = (d.0 * w.0 + d.1 * w.1, d.0 * w.1 - d.1 * w.0);
+    (along > 0 && along < len2 && off * off <= reach * reach * len2).then_some((along, off))
+}
+
 /// A total order key of a grid point: sorting by it sorts by `(x, y)`.
 #[inline]
 pub(crate) fn key(p: IPoint) -> u64 {

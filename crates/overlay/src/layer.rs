@@ -13,7 +13,7 @@ use crate::engine::{
     MAX_TAGGED_EDGES, ORDINARY, Prov, RawPolygon, Records, RingEdge, assemble, edge_overlay,
     link_rings, simple_polygons,
 };
-use crate::grid::{GridMap, IPoint, KeyMap, key, point_of_key};
+use crate::grid::{GridMap, IPoint, KeyMap, key, near_segment, point_of_key};
 use crate::{OverlayError, OverlayOptions, SliceProblem, SplitProblem};
 
 const SIDES: [Side; 2] = [Side::Lower, Side::Upper];
@@ -120,19 +120,9 @@ fn route_through_vertices(
         let other = &sides[1 - slot];
         for &v in vertices {
             for e in &other.subedges {
-                let (d, w) = (
-                    (i128::from(e.b.x - e.a.x), i128::from(e.b.y - e.a.y)),
-                    (i128::from(v.x - e.a.x), i128::from(v.y - e.a.y)),
-                );
-                let (len2, along, off) = (
-                    d.0 * d.0 + d.1 * d.1,
-                    d.0 * w.0 + d.1 * w.1,
-                    d.0 * w.1 - d.1 * w.0,
-                );
-                if along > 0
-                    && along < len2
+                // A vertex exactly on the segment already splits it at a crossing.
+                if let Some((_, off)) = near_segment(e.a, e.b, v, reroute_reach)
                     && off != 0
-                    && off * off <= reroute_reach * reroute_reach * len2
                 {
                     let split = SplitPoint {
                         segment: other.segment_ref(e.segment),

@@ -11,7 +11,7 @@ use strata_core::{Grid, NormalisedSlice, Repair, RepairKind, Slice};
 use crate::engine::{
     MAX_TAGGED_EDGES, Prov, RawPolygon, Records, RingEdge, edge_overlay, simple_polygons,
 };
-use crate::grid::{GridMap, IPoint, KeyMap, key};
+use crate::grid::{GridMap, IPoint, KeyMap, key, near_segment};
 use crate::{OverlayError, OverlayOptions};
 
 /// Normalises one slice onto `grid` (step 1 of the pipeline).
@@ -277,8 +277,7 @@ fn near_touches(rings: &[Vec<IPoint>], reach: i128) -> Vec<Touch> {
     // of a sample lies in the sample's bucket or a neighbour.
     let cell = (total / count as f64).max(4.0 * reach as f64).ceil();
     let bucket = |x: f64, y: f64| ((x / cell).floor() as i64, (y / cell).floor() as i64);
-    let mut buckets: std::collections::HashMap<(i64, i64), Vec<(usize, usize)>> =
-        std::collections::HashMap::new();
+    let mut buckets: KeyMap<(i64, i64), Vec<(usize, usize)>> = KeyMap::default();
     for (r, ring) in rings.iter().enumerate() {
         for (i, p) in ring.iter().enumerate() {
             buckets
@@ -307,13 +306,9 @@ fn near_touches(rings: &[Vec<IPoint>], reach: i128) -> Vec<Touch> {
         }
         candidates.sort_unstable();
         candidates.dedup();
-        let d = (i128::from(b.x - a.x), i128::from(b.y - a.y));
-        let len2 = d.0 * d.0 + d.1 * d.1;
         for &(vr, vi) in &candidates {
             let v = rings[vr][vi];
-            let w = (i128::from(v.x - a.x), i128::from(v.y - a.y));
-            let (along, off) = (d.0 * w.0 + d.1 * w.1, d.0 * w.1 - d.1 * w.0);
-            if along > 0 && along < len2 && off * off <= reach * reach * len2 {
+            if let Some((along, _)) = near_segment(a, b, v, reach) {
                 touches.push(Touch {
                     vertex: (vr, vi),
                     segment: (r, i),

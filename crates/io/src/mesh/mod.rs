@@ -399,6 +399,31 @@ fn face_normal([a, b, c]: [DVec3; 3]) -> DVec3 {
     (b - a).cross(c - a).normalize_or_zero()
 }
 
+/// Copies `bytes` into `line` at `at`; returns the index after them.
+#[inline]
+fn put(line: &mut [u8], at: usize, bytes: &[u8]) -> usize {
+    line[at..at + bytes.len()].copy_from_slice(bytes);
+    at + bytes.len()
+}
+
+/// Puts ` x y z` into `line` at `at`, each number in its shortest round-trip form (at most 24
+/// bytes: zmij's buffer size, which callers size their lines by); returns the index after them.
+/// The values must be finite (write_meshes checks that before any byte is written).
+#[inline]
+fn put_xyz<F: zmij::Float>(
+    line: &mut [u8],
+    at: usize,
+    values: [F; 3],
+    number: &mut zmij::Buffer,
+) -> usize {
+    let mut end = at;
+    for value in values {
+        line[end] = b' ';
+        end = put(line, end + 1, number.format_finite(value).as_bytes());
+    }
+    end
+}
+
 /// Bytes of encoded items per block: small enough to stay in cache while it is encoded.
 const BLOCK_BYTES: usize = 1 << 16;
 

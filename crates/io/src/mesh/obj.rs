@@ -20,7 +20,7 @@ use std::io::{self, Write};
 
 use strata_core::NamedMesh;
 
-use super::{WriteOptions, class_word, line_safe_name, write_blocks};
+use super::{WriteOptions, class_word, line_safe_name, put_xyz, write_blocks};
 
 /// A typical `v` line's length (three shortest round-trip doubles).
 const VERTEX_TEXT_BYTES: usize = 60;
@@ -57,14 +57,7 @@ pub(super) fn write<W: Write>(
                         current_class = Some(class);
                     }
                     line[0] = b'v';
-                    let mut end = 1;
-                    for value in mesh.positions[v].to_array() {
-                        // write_meshes checked that every coordinate is finite.
-                        let digits = number.format_finite(value).as_bytes();
-                        line[end] = b' ';
-                        line[end + 1..end + 1 + digits.len()].copy_from_slice(digits);
-                        end += 1 + digits.len();
-                    }
+                    let end = put_xyz(&mut line, 1, mesh.positions[v].to_array(), &mut number);
                     line[end] = b'\n';
                     text.extend_from_slice(&line[..=end]);
                 }

@@ -12,7 +12,7 @@ use std::io::{self, Write};
 
 use strata_core::{DVec3, NamedMesh};
 
-use super::{f32x3_bytes, face_normal, line_safe_name, write_blocks, write_records};
+use super::{f32x3_bytes, face_normal, line_safe_name, put, put_xyz, write_blocks, write_records};
 
 const HEADER_BYTES: usize = 80;
 /// A typical ASCII facet's length (seven lines, twelve numbers).
@@ -84,12 +84,6 @@ const FACET_END: &[u8] = b"    endloop\n  endfacet\n";
 /// each, zmij's buffer size, with their spaces, newline) and the two without.
 const FACET_MAX: usize = 4 * (16 + 3 * 25 + 1) + OUTER_LOOP.len() + FACET_END.len();
 
-/// Copies `bytes` into `facet` at `at`; returns the index after them.
-fn put(facet: &mut [u8; FACET_MAX], at: usize, bytes: &[u8]) -> usize {
-    facet[at..at + bytes.len()].copy_from_slice(bytes);
-    at + bytes.len()
-}
-
 /// Puts `keyword x y z` and a newline into `facet` at `at`; returns the index after them.
 fn put_vector(
     facet: &mut [u8; FACET_MAX],
@@ -98,13 +92,8 @@ fn put_vector(
     v: DVec3,
     number: &mut zmij::Buffer,
 ) -> usize {
-    let mut end = put(facet, at, keyword);
-    for value in v.as_vec3().to_array() {
-        // write_meshes checked that every coordinate is finite as an f32.
-        let digits = number.format_finite(value).as_bytes();
-        facet[end] = b' ';
-        end = put(facet, end + 1, digits);
-    }
+    let start = put(facet, at, keyword);
+    let end = put_xyz(facet, start, v.as_vec3().to_array(), number);
     facet[end] = b'\n';
     end + 1
 }
