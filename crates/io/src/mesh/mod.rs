@@ -11,7 +11,7 @@ mod stl;
 
 use std::borrow::Cow;
 use std::fmt;
-use std::io::{self, Write};
+use std::io::{self, IoSlice, Write};
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
@@ -20,7 +20,7 @@ use rayon::prelude::*;
 use strata_core::{DVec3, NamedMesh, TriMesh, VertexClass};
 use thiserror::Error;
 
-use crate::atomic::{AtomicWriteError, write_atomically};
+use crate::atomic::{self, AtomicWriteError, write_atomically};
 
 /// An output mesh format.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -400,10 +400,54 @@ fn face_normal([a, b, c]: [DVec3; 3]) -> DVec3 {
 }
 
 /// Copies `bytes` into `line` at `at`; returns the index after them.
-#[inline]
+///
+/// Up to 32 bytes (a number's digits, a keyword) are copied by two overlapping fixed-size
+/// moves: a call to `memcpy` for each short string cost more than formatting the number.
+#[inline(always)]
 fn put(line: &mut [u8], at: usize, bytes: &[u8]) -> usize {
-    line[at..at + bytes.len()].copy_from_slice(bytes);
-    at + bytes.len()
+    let n = bytes.len();
+    let to = &mut line[at..at + n];
+    match n {
+        16..=32 => {
+            to[..16].copy_from_slice(&bytes[..16]);
+            to[n - 16..n].copy_from_slice(&bytes[n - 16..n]);
+        }
+        8..=15 => {
+            to[..8].copy_from_slice(&bytes[..8]);
+            to[n - 8..n].copy_from_slice(&bytes[n - 8..n]);
+        }
+        4..=7 => {
+            to[..4].copy_from_slice(&bytes[..4]);
+            to[n - 4..n].copy_from_slice(&bytes[n - 4..n]);
+        }
+        1..=3 => {
+            to[0] = bytes[0];
+            to[n / 2] = bytes[n / 2];
+            to[n - 1] = bytes[n - 1];
+        }
+        0 => {}
+        _ => to.copy_from_slice(bytes),
+    }
+    at + n
+}
+
+/// Appends the text of `items` to `text` by writing each item straight into `text`'s tail:
+/// `text` is first grown by `item_max` bytes per item (the longest any item can be), `encode`
+/// writes item `i` into the slice it is given and returns how many bytes it wrote, and the
+/// unused tail is cut off at the end. (No line is assembled elsewhere and copied.)
+#[inline]
+fn put_items(
+    text: &mut Vec<u8>,
+    items: Range<usize>,
+    item_max: usize,
+    mut encode: impl FnMut(usize, &mut [u8]) -> usize,
+) {
+    let mut end = text.len();
+    text.resize(end + items.len() * item_max, 0);
+    for i in items {
+        end += encode(i, &mut text[end..end + item_max]);
+    }
+    text.truncate(end);
 }
 
 /// Puts ` x y z` into `line` at `at`, each number in its shortest round-trip form (at most 24
@@ -443,10 +487,10 @@ fn write_blocks<W: Write>(
     }
     let block_items = (BLOCK_BYTES / item_bytes.max(1)).max(1);
     let blocks = count.div_ceil(block_items);
-    // Enough blocks per batch to keep every thread busy while one batch is written, and at
-    // least the atomic writer's buffer size, so that `BufWriter` passes the batch straight to
-    // the file in one vectored write instead of copying it into its buffer first.
-    let batch = 4 * rayon::current_num_threads().max(1);
+    // Enough blocks per batch to keep every thread busy while one batch is written, and about
+    // twice the atomic writer's buffer, so that `BufWriter` passes the batch straight to the
+    // file in one vectored write instead of copying it into its buffer first.
+    let batch = (4 * rayon::current_num_threads()).max(2 * atomic::BUFFER_BYTES / BLOCK_BYTES);
     let encode_batch = |first: usize, buffers: &mut Vec<Vec<u8>>| {
         buffers.resize_with(batch.min(blocks - first), Vec::new);
         buffers.par_iter_mut().enumerate().for_each(|(i, buffer)| {
@@ -467,7 +511,7 @@ fn write_blocks<W: Write>(
             if more {
                 scope.spawn(|_| encode_batch(next, &mut spare));
             }
-            written = ready.iter().try_for_each(|block| out.write_all(block));
+            written = write_all_vectored(out, &ready);
         });
         written?;
         if !more {
@@ -476,6 +520,24 @@ fn write_blocks<W: Write>(
         std::mem::swap(&mut ready, &mut spare);
         next += ready.len();
     }
+}
+
+/// Writes every block, in order, with as few `write_vectored` calls as the writer takes
+/// (`Write::write_all_vectored` is not stable yet).
+fn write_all_vectored<W: Write>(out: &mut W, blocks: &[Vec<u8>]) -> io::Result<()> {
+    let mut slices: Vec<IoSlice<'_>> = blocks.iter().map(|b| IoSlice::new(b)).collect();
+    let mut rest = &mut slices[..];
+    // Skips leading empty blocks, so that a write of 0 bytes below means the writer is full.
+    IoSlice::advance_slices(&mut rest, 0);
+    while !rest.is_empty() {
+        match out.write_vectored(rest) {
+            Ok(0) => return Err(io::ErrorKind::WriteZero.into()),
+            Ok(written) => IoSlice::advance_slices(&mut rest, written),
+            Err(e) if e.kind() == io::ErrorKind::Interrupted => {}
+            Err(e) => return Err(e),
+        }
+    }
+    Ok(())
 }
 
 /// Writes one fixed-size record per item `0..count` with [`write_blocks`].
@@ -531,6 +593,13 @@ impl<W: Write> Write for CountingWriter<W> {
         Ok(())
     }
 
+    #[inline]
+    fn write_vectored(&mut self, bufs: &[IoSlice<'_>]) -> io::Result<usize> {
+        let written = self.inner.write_vectored(bufs)?;
+        self.bytes += written as u64;
+        Ok(written)
+    }
+
     fn flush(&mut self) -> io::Result<()> {
         self.inner.flush()
     }
@@ -579,5 +648,30 @@ mod tests {
         assert_eq!(line_safe_name(3, ""), "object-3");
         assert_eq!(line_safe_name(0, "a\nb\tc"), "a_b_c");
         assert_eq!(line_safe_name(0, "left lung"), "left lung");
+    }
+
+    #[test]
+    fn put_copies_every_length_exactly() {
+        let source: Vec<u8> = (b'a'..=b'z').chain(b'A'..=b'Z').collect();
+        for n in 0..=source.len() {
+            let mut line = [b'.'; 64];
+            let end = put(&mut line, 5, &source[..n]);
+            assert_eq!(end, 5 + n);
+            assert_eq!(&line[5..end], &source[..n], "length {n}");
+            assert!(
+                line[..5].iter().chain(&line[end..]).all(|&b| b == b'.'),
+                "length {n}"
+            );
+        }
+    }
+
+    #[test]
+    fn put_items_cuts_the_unused_tail() {
+        let mut text = b"head ".to_vec();
+        put_items(&mut text, 1..4, 10, |i, slot| {
+            assert_eq!(slot.len(), 10);
+            put(slot, 0, &b"xyz"[..i])
+        });
+        assert_eq!(text, b"head xxyxyz");
     }
 }

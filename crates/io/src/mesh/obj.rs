@@ -20,7 +20,7 @@ use std::io::{self, Write};
 
 use strata_core::NamedMesh;
 
-use super::{WriteOptions, class_word, line_safe_name, put_xyz, write_blocks};
+use super::{WriteOptions, class_word, line_safe_name, put, put_items, put_xyz, write_blocks};
 
 /// A typical `v` line's length (three shortest round-trip doubles).
 const VERTEX_TEXT_BYTES: usize = 60;
@@ -44,39 +44,37 @@ pub(super) fn write<W: Write>(
             VERTEX_TEXT_BYTES,
             |range, text| {
                 let mut number = zmij::Buffer::new();
-                // Each line is assembled on the stack and appended once.
-                let mut line = [0u8; VERTEX_LINE_MAX];
                 // A block continues the class run of the vertex before it.
                 let mut current_class = range.start.checked_sub(1).map(|v| mesh.classes[v]);
-                for v in range {
+                put_items(text, range, VERTEX_ITEM_MAX, |v, line| {
+                    let mut end = 0;
                     let class = mesh.classes[v];
                     if options.vertex_classes && current_class != Some(class) {
-                        text.extend_from_slice(b"# class ");
-                        text.extend_from_slice(class_word(class).as_bytes());
-                        text.push(b'\n');
+                        end = put(line, end, b"# class ");
+                        end = put(line, end, class_word(class).as_bytes());
+                        line[end] = b'\n';
+                        end += 1;
                         current_class = Some(class);
                     }
-                    line[0] = b'v';
-                    let end = put_xyz(&mut line, 1, mesh.positions[v].to_array(), &mut number);
+                    line[end] = b'v';
+                    end = put_xyz(line, end + 1, mesh.positions[v].to_array(), &mut number);
                     line[end] = b'\n';
-                    text.extend_from_slice(&line[..=end]);
-                }
+                    end + 1
+                });
             },
         )?;
         let first = first_index;
         write_blocks(out, mesh.triangles.len(), FACE_TEXT_BYTES, |range, text| {
-            // Each line is assembled on the stack and appended once.
-            let mut line = [0u8; FACE_LINE_MAX];
-            for t in &mesh.triangles[range] {
+            put_items(text, range, FACE_LINE_MAX, |t, line| {
                 line[0] = b'f';
                 let mut end = 1;
-                for &v in t {
+                for &v in &mesh.triangles[t] {
                     line[end] = b' ';
-                    end = put_decimal(&mut line, end + 1, first + u64::from(v));
+                    end = put_decimal(line, end + 1, first + u64::from(v));
                 }
                 line[end] = b'\n';
-                text.extend_from_slice(&line[..=end]);
-            }
+                end + 1
+            });
         })?;
         first_index += mesh.positions.len() as u64;
     }
@@ -87,12 +85,16 @@ pub(super) fn write<W: Write>(
 /// buffer size, so the line cannot overflow), their spaces, `v` and the newline.
 const VERTEX_LINE_MAX: usize = 2 + 3 * 25;
 
+/// The longest text of one vertex: a `# class optimiser` line (the longest class word) and
+/// its `v` line.
+const VERTEX_ITEM_MAX: usize = "# class optimiser\n".len() + VERTEX_LINE_MAX;
+
 /// The longest `f` line: three 20-digit indices, their spaces, `f` and the newline.
 const FACE_LINE_MAX: usize = 2 + 3 * 21;
 
 /// Writes the decimal digits of `n` into `line` from `at`; returns the index after them.
 /// (Two digits per division, from a table of "00".."99": faster than `write!`.)
-fn put_decimal(line: &mut [u8; FACE_LINE_MAX], at: usize, mut n: u64) -> usize {
+fn put_decimal(line: &mut [u8], at: usize, mut n: u64) -> usize {
     const PAIRS: &[u8; 200] = b"0001020304050607080910111213141516171819\
         2021222324252627282930313233343536373839\
         4041424344454647484950515253545556575859\

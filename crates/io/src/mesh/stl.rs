@@ -12,7 +12,9 @@ use std::io::{self, Write};
 
 use strata_core::{DVec3, NamedMesh};
 
-use super::{f32x3_bytes, face_normal, line_safe_name, put, put_xyz, write_blocks, write_records};
+use super::{
+    f32x3_bytes, face_normal, line_safe_name, put, put_items, put_xyz, write_blocks, write_records,
+};
 
 const HEADER_BYTES: usize = 80;
 /// A typical ASCII facet's length (seven lines, twelve numbers).
@@ -56,19 +58,16 @@ pub(super) fn write_ascii<W: Write>(out: &mut W, meshes: &[NamedMesh]) -> io::Re
             FACET_TEXT_BYTES,
             |range, text| {
                 let mut number = zmij::Buffer::new();
-                // Each facet is assembled on the stack and appended once.
-                let mut facet = [0u8; FACET_MAX];
-                for t in range {
+                put_items(text, range, FACET_MAX, |t, facet| {
                     let corners = mesh.corners(t);
                     let normal = face_normal(corners);
-                    let mut end = put_vector(&mut facet, 0, FACET_START, normal, &mut number);
-                    end = put(&mut facet, end, OUTER_LOOP);
+                    let mut end = put_vector(facet, 0, FACET_START, normal, &mut number);
+                    end = put(facet, end, OUTER_LOOP);
                     for corner in corners {
-                        end = put_vector(&mut facet, end, VERTEX, corner, &mut number);
+                        end = put_vector(facet, end, VERTEX, corner, &mut number);
                     }
-                    end = put(&mut facet, end, FACET_END);
-                    text.extend_from_slice(&facet[..end]);
-                }
+                    put(facet, end, FACET_END)
+                });
             },
         )?;
     }
@@ -86,7 +85,7 @@ const FACET_MAX: usize = 4 * (16 + 3 * 25 + 1) + OUTER_LOOP.len() + FACET_END.le
 
 /// Puts `keyword x y z` and a newline into `facet` at `at`; returns the index after them.
 fn put_vector(
-    facet: &mut [u8; FACET_MAX],
+    facet: &mut [u8],
     at: usize,
     keyword: &[u8],
     v: DVec3,
