@@ -432,20 +432,23 @@ fn put(line: &mut [u8], at: usize, bytes: &[u8]) -> usize {
 }
 
 /// Appends the text of `items` to `text` by writing each item straight into `text`'s tail:
-/// `text` is first grown by `item_max` bytes per item (the longest any item can be), `encode`
-/// writes item `i` into the slice it is given and returns how many bytes it wrote, and the
-/// unused tail is cut off at the end. (No line is assembled elsewhere and copied.)
+/// `text` is first grown by `MAX` bytes per item (the longest any item can be), `encode` writes
+/// item `i` into the `MAX` bytes it is given and returns how many it wrote, and the unused tail
+/// is cut off at the end. (No line is assembled elsewhere and copied; the fixed size lets the
+/// compiler drop the bounds checks inside a line.)
 #[inline]
-fn put_items(
+fn put_items<const MAX: usize>(
     text: &mut Vec<u8>,
     items: Range<usize>,
-    item_max: usize,
-    mut encode: impl FnMut(usize, &mut [u8]) -> usize,
+    mut encode: impl FnMut(usize, &mut [u8; MAX]) -> usize,
 ) {
     let mut end = text.len();
-    text.resize(end + items.len() * item_max, 0);
+    text.resize(end + items.len() * MAX, 0);
     for i in items {
-        end += encode(i, &mut text[end..end + item_max]);
+        let (slot, _) = text[end..]
+            .split_first_chunk_mut::<MAX>()
+            .expect("text was grown by MAX bytes for every item");
+        end += encode(i, slot);
     }
     text.truncate(end);
 }
@@ -668,10 +671,7 @@ mod tests {
     #[test]
     fn put_items_cuts_the_unused_tail() {
         let mut text = b"head ".to_vec();
-        put_items(&mut text, 1..4, 10, |i, slot| {
-            assert_eq!(slot.len(), 10);
-            put(slot, 0, &b"xyz"[..i])
-        });
+        put_items::<10>(&mut text, 1..4, |i, slot| put(slot, 0, &b"xyz"[..i]));
         assert_eq!(text, b"head xxyxyz");
     }
 }

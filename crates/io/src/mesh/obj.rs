@@ -46,7 +46,7 @@ pub(super) fn write<W: Write>(
                 let mut number = zmij::Buffer::new();
                 // A block continues the class run of the vertex before it.
                 let mut current_class = range.start.checked_sub(1).map(|v| mesh.classes[v]);
-                put_items(text, range, VERTEX_ITEM_MAX, |v, line| {
+                put_items::<VERTEX_ITEM_MAX>(text, range, |v, line| {
                     let mut end = 0;
                     let class = mesh.classes[v];
                     if options.vertex_classes && current_class != Some(class) {
@@ -65,7 +65,7 @@ pub(super) fn write<W: Write>(
         )?;
         let first = first_index;
         write_blocks(out, mesh.triangles.len(), FACE_TEXT_BYTES, |range, text| {
-            put_items(text, range, FACE_LINE_MAX, |t, line| {
+            put_items::<FACE_LINE_MAX>(text, range, |t, line| {
                 line[0] = b'f';
                 let mut end = 1;
                 for &v in &mesh.triangles[t] {
@@ -93,28 +93,65 @@ const VERTEX_ITEM_MAX: usize = "# class optimiser\n".len() + VERTEX_LINE_MAX;
 const FACE_LINE_MAX: usize = 2 + 3 * 21;
 
 /// Writes the decimal digits of `n` into `line` from `at`; returns the index after them.
-/// (Two digits per division, from a table of "00".."99": faster than `write!`.)
-fn put_decimal(line: &mut [u8], at: usize, mut n: u64) -> usize {
+/// (Two digits per division, from a table of "00".."99": faster than `write!`; in 32 bits
+/// while the number fits, as every index of a mesh under 4 billion vertices does.)
+#[inline]
+fn put_decimal(line: &mut [u8; FACE_LINE_MAX], at: usize, n: u64) -> usize {
+    match u32::try_from(n) {
+        Ok(n) => put_digits(line, at, n),
+        Err(_) => put_digits(line, at, n),
+    }
+}
+
+/// The digits of `n` (`u32` or `u64`) for [`put_decimal`].
+#[inline(always)]
+fn put_digits<N>(line: &mut [u8; FACE_LINE_MAX], at: usize, mut n: N) -> usize
+where
+    N: Copy + PartialOrd + From<u8> + TryInto<usize> + Digits,
+    N: std::ops::Div<Output = N> + std::ops::Rem<Output = N>,
+{
     const PAIRS: &[u8; 200] = b"0001020304050607080910111213141516171819\
         2021222324252627282930313233343536373839\
         4041424344454647484950515253545556575859\
         6061626364656667686970717273747576777879\
         8081828384858687888990919293949596979899";
-    let digits = n.checked_ilog10().map_or(1, |log| log as usize + 1);
+    let hundred = N::from(100);
+    // Only ever called with values below 100, which fit in any usize.
+    let small = |n: N| n.try_into().unwrap_or(0);
+    let digits = n.digits();
     let mut end = at + digits;
-    while n >= 100 {
-        let pair = (n % 100) as usize * 2;
-        n /= 100;
+    while n >= hundred {
+        let pair = small(n % hundred) * 2;
+        n = n / hundred;
         end -= 2;
         line[end..end + 2].copy_from_slice(&PAIRS[pair..pair + 2]);
     }
+    let n = small(n);
     if n >= 10 {
-        let pair = n as usize * 2;
-        line[end - 2..end].copy_from_slice(&PAIRS[pair..pair + 2]);
+        line[end - 2..end].copy_from_slice(&PAIRS[n * 2..n * 2 + 2]);
     } else {
         line[end - 1] = b'0' + n as u8;
     }
     at + digits
+}
+
+/// The number of decimal digits of an unsigned integer (1 for zero).
+trait Digits {
+    fn digits(self) -> usize;
+}
+
+impl Digits for u32 {
+    #[inline(always)]
+    fn digits(self) -> usize {
+        self.checked_ilog10().map_or(1, |log| log as usize + 1)
+    }
+}
+
+impl Digits for u64 {
+    #[inline(always)]
+    fn digits(self) -> usize {
+        self.checked_ilog10().map_or(1, |log| log as usize + 1)
+    }
 }
 
 #[cfg(test)]
@@ -123,7 +160,18 @@ mod tests {
 
     #[test]
     fn decimals_are_plain_digits() {
-        for n in [0u64, 7, 10, 99, 100, 12345, 1_000_000, u64::MAX] {
+        for n in [
+            0u64,
+            7,
+            10,
+            99,
+            100,
+            12345,
+            1_000_000,
+            4_294_967_295,
+            4_294_967_296,
+            u64::MAX,
+        ] {
             let mut line = [b'x'; FACE_LINE_MAX];
             let end = put_decimal(&mut line, 3, n);
             assert_eq!(&line[..3], b"xxx");

@@ -58,7 +58,7 @@ pub(super) fn write_ascii<W: Write>(out: &mut W, meshes: &[NamedMesh]) -> io::Re
             FACET_TEXT_BYTES,
             |range, text| {
                 let mut number = zmij::Buffer::new();
-                put_items(text, range, FACET_MAX, |t, facet| {
+                put_items::<FACET_MAX>(text, range, |t, facet| {
                     let corners = mesh.corners(t);
                     let normal = face_normal(corners);
                     let mut end = put_vector(facet, 0, FACET_START, normal, &mut number);
@@ -85,7 +85,7 @@ const FACET_MAX: usize = 4 * (16 + 3 * 25 + 1) + OUTER_LOOP.len() + FACET_END.le
 
 /// Puts `keyword x y z` and a newline into `facet` at `at`; returns the index after them.
 fn put_vector(
-    facet: &mut [u8],
+    facet: &mut [u8; FACET_MAX],
     at: usize,
     keyword: &[u8],
     v: DVec3,
