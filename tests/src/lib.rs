@@ -3,10 +3,12 @@
 //! the brief's invariants as a checker ([`invariants`]), one case run under a deadline and
 //! classed ([`case`]), a shrinker for failing stacks ([`shrink`]), a deterministic decoder
 //! of arbitrary bytes into small stacks for the fuzzer ([`decode`]), and the benchmarks'
-//! synthetic stacks of a chosen size ([`synthetic`]).
+//! synthetic stacks of a chosen size ([`synthetic`]) and the bare-CDT floor they are measured
+//! against ([`floor`]).
 
 pub mod case;
 pub mod decode;
+pub mod floor;
 pub mod generate;
 pub mod invariants;
 pub mod known;

@@ -10,13 +10,16 @@
 //! `R` runs of `strata::reconstruct`; the stage times are those of the best run. Peak memory is
 //! the largest over the runs of the peak of live heap bytes above what was live before the run, counted by the counting
 //! global allocator of `main.rs` (`peak_alloc`), reset before every run; it includes the
-//! output mesh and report. The growth exponent `log(t₂/t₁) / log(n₂/n₁)` compares a row with
+//! output mesh and report. `bare CDTs` is the floor: the best of `R` runs of spade's
+//! `bulk_load_cdt` alone on every region the pipeline triangulates (`strata_tests::floor`),
+//! on as many threads; `× CDTs` is the pipeline's wall time over it. The growth exponent `log(t₂/t₁) / log(n₂/n₁)` compares a row with
 //! the row of the next smaller size of the same shape: 1 is linear.
 
 use std::time::Instant;
 
 use strata::core::ContourStack;
 use strata::{Options, StageTimes, reconstruct};
+use strata_tests::floor;
 use strata_tests::synthetic::{self, Shape};
 
 use crate::HEAP;
@@ -105,6 +108,8 @@ struct Row {
     slices: usize,
     triangles: usize,
     wall: f64,
+    /// Best wall time of spade's bulk loads alone on the same regions (`strata_tests::floor`).
+    bare_cdts: f64,
     peak: usize,
     times: StageTimes,
 }
@@ -153,15 +158,37 @@ fn measure(shape: Shape, stack: &ContourStack, args: &Args) -> Result<Row, Strin
                 slices,
                 triangles,
                 wall,
+                bare_cdts: f64::NAN,
                 peak,
                 times,
             });
         }
     }
-    if let Some(b) = best.as_mut() {
-        b.peak = peak_max;
+    let mut best = best.ok_or_else(|| "no run".to_owned())?;
+    best.peak = peak_max;
+    best.bare_cdts = measure_bare_cdts(stack, &options, args)?;
+    Ok(best)
+}
+
+/// Best of `repeat` runs of spade's bulk loads alone on the regions `reconstruct` triangulates,
+/// on a pool of the same threads; the regions are computed (and copied for each run) outside
+/// the timing.
+fn measure_bare_cdts(stack: &ContourStack, options: &Options, args: &Args) -> Result<f64, String> {
+    let inputs = floor::layer_regions(stack, options).map_err(|e| e.to_string())?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        // 0 is rayon's default thread count, as `Options::threads: None` is.
+        .num_threads(args.threads.unwrap_or(0))
+        .build()
+        .map_err(|e| e.to_string())?;
+    let mut best = f64::INFINITY;
+    for _ in 0..args.repeat {
+        let batch = inputs.clone();
+        let start = Instant::now();
+        let faces = pool.install(|| floor::bare_cdts(batch));
+        best = best.min(start.elapsed().as_secs_f64());
+        std::hint::black_box(faces);
     }
-    best.ok_or_else(|| "no run".to_owned())
+    Ok(best)
 }
 
 fn exponent(t1: f64, t2: f64, n1: usize, n2: usize) -> Option<f64> {
@@ -192,10 +219,10 @@ const STAGES: [&str; 7] = [
 
 fn print_header() {
     println!(
-        "| shape  | input vertices | slices | triangles out | wall (s) | vertices/s | peak heap (MiB) | bytes/vertex | normalise | overlay | stcc | lift | assemble | optimise | check | exponent |"
+        "| shape  | input vertices | slices | triangles out | wall (s) | bare CDTs (s) | × CDTs | vertices/s | peak heap (MiB) | bytes/vertex | normalise | overlay | stcc | lift | assemble | optimise | check | exponent |"
     );
     println!(
-        "|--------|---------------:|-------:|--------------:|---------:|-----------:|----------------:|-------------:|----------:|--------:|-----:|-----:|---------:|---------:|------:|---------:|"
+        "|--------|---------------:|-------:|--------------:|---------:|--------------:|-------:|-----------:|----------------:|-------------:|----------:|--------:|-----:|-----:|---------:|---------:|------:|---------:|"
     );
 }
 
@@ -205,12 +232,14 @@ fn print_row(row: &Row, previous: Option<&Row>) {
         .map_or_else(|| "—".to_owned(), |e| format!("{e:.2}"));
     let s = stages(&row.times);
     println!(
-        "| {:<6} | {:>14} | {:>6} | {:>13} | {:>8.3} | {:>10.3e} | {:>15.1} | {:>12.0} | {:>9.3} | {:>7.3} | {:>4.3} | {:>4.3} | {:>8.3} | {:>8.3} | {:>5.3} | {:>8} |",
+        "| {:<6} | {:>14} | {:>6} | {:>13} | {:>8.3} | {:>13.3} | {:>6.2} | {:>10.3e} | {:>15.1} | {:>12.0} | {:>9.3} | {:>7.3} | {:>4.3} | {:>4.3} | {:>8.3} | {:>8.3} | {:>5.3} | {:>8} |",
         row.shape.name(),
         row.vertices,
         row.slices,
         row.triangles,
         row.wall,
+        row.bare_cdts,
+        row.wall / row.bare_cdts,
         row.vertices as f64 / row.wall,
         row.peak as f64 / (1024.0 * 1024.0),
         row.peak as f64 / row.vertices as f64,

@@ -355,6 +355,25 @@ pub fn inspect_layer(
     })
 }
 
+/// The final overlay of every layer of `object` (layer `k` lies between slices `k` and
+/// `k + 1`): the falling and rising regions STCC triangulates, with their walls, junctions and
+/// splits. What the benchmarks feed to a bare CDT to measure the pipeline against its floor.
+pub fn layer_overlays(
+    object: &strata_core::ContourObject,
+    options: &Options,
+) -> Result<Vec<strata_core::LayerOverlay>, ReconstructError> {
+    let single = ContourStack {
+        units: None,
+        objects: vec![object.clone()],
+    };
+    single.validate(&options.limits)?;
+    object::layer_overlays(object, options).map_err(|(place, source)| ReconstructError::Stage {
+        object: object.name.clone(),
+        place,
+        source: Box::new(source),
+    })
+}
+
 /// What normalisation repairs in each object of `stack` (object name, repairs), without
 /// reconstructing anything: what `strata check` lists.
 pub fn normalisation_repairs(

@@ -217,6 +217,17 @@ fn check_in_parallel(
     checks::combine_checks(mesh, edges, faces, non_manifold)
 }
 
+/// The final overlay of every layer of `object` (after the split fixpoint), as
+/// [`reconstruct_object`] triangulates them.
+pub(crate) fn layer_overlays(
+    object: &ContourObject,
+    options: &Options,
+) -> StageResult<Vec<LayerOverlay>> {
+    let (grid, slices) = normalise_object(object, options)?;
+    let (layers, _, _) = overlay_to_fixpoint(&slices, &grid, options)?;
+    Ok(layers)
+}
+
 /// Normalises every slice of `object` (quantising, merging repeated points, resolving
 /// self-intersections and overlaps by the even-odd rule) and returns what that repaired.
 pub(crate) fn normalisation_repairs(
