@@ -1,6 +1,8 @@
 //! The whole pipeline, `strata::reconstruct` with default options, on the synthetic stacks of
 //! `strata_tests::synthetic` (a wobbly ellipsoid and a ring splitting into two) at about 10k
-//! and 100k input vertices; throughput is in input vertices per second.
+//! and 100k input vertices; throughput is in input vertices per second. Beside each size,
+//! `bare_cdts` is the floor: spade's `bulk_load_cdt` alone on every region the pipeline
+//! triangulates (`strata_tests::floor`).
 //!
 //! `cargo bench -p strata-tests --bench reconstruct`. The 1M-vertex stacks take tens of seconds
 //! per run, too long for criterion's ten samples on a small machine: they run only when
@@ -12,8 +14,9 @@
 
 use std::time::Duration;
 
-use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use criterion::{BatchSize, BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use strata::{Options, reconstruct};
+use strata_tests::floor;
 use strata_tests::synthetic::{self, Shape};
 
 fn bench(c: &mut Criterion) {
@@ -41,6 +44,11 @@ fn bench(c: &mut Criterion) {
                         .objects
                         .len()
                 })
+            });
+            // The floor beside it: spade's bulk loads alone on the same regions.
+            let regions = floor::layer_regions(&stack, &options).expect("the stacks overlay");
+            group.bench_with_input(BenchmarkId::new("bare_cdts", size), &regions, |b, r| {
+                b.iter_batched(|| r.clone(), floor::bare_cdts, BatchSize::LargeInput)
             });
         }
         group.finish();
