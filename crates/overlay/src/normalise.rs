@@ -288,24 +288,45 @@ fn near_touches(rings: &[Vec<IPoint>], reach: i128) -> Vec<Touch> {
     }
     let mut touches = Vec::new();
     let mut candidates: Vec<(usize, usize)> = Vec::new();
+    let reach_f = reach as f64;
     for (r, i, a, b) in segments() {
         candidates.clear();
-        let samples = (length(a, b) / cell).ceil() as usize + 1;
-        for k in 0..=samples {
-            let t = k as f64 / samples as f64;
-            let x = f64::from(a.x) + t * (f64::from(b.x) - f64::from(a.x));
-            let y = f64::from(a.y) + t * (f64::from(b.y) - f64::from(a.y));
-            let (cx, cy) = bucket(x, y);
-            for dx in -1..=1 {
-                for dy in -1..=1 {
-                    if let Some(found) = buckets.get(&(cx + dx, cy + dy)) {
+        let (ax, ay, bx, by) = (
+            f64::from(a.x),
+            f64::from(a.y),
+            f64::from(b.x),
+            f64::from(b.y),
+        );
+        // The buckets under the segment's bounding box grown by the reach hold every vertex
+        // within reach. A short segment (most: a bucket is about one mean segment long) covers
+        // a few distinct buckets, so nothing is found twice; a long one is walked in samples
+        // instead, whose 3 × 3 neighbourhoods overlap, so its candidates are deduplicated.
+        let (lo_x, lo_y) = bucket(ax.min(bx) - reach_f, ay.min(by) - reach_f);
+        let (hi_x, hi_y) = bucket(ax.max(bx) + reach_f, ay.max(by) + reach_f);
+        if (hi_x - lo_x + 1) * (hi_y - lo_y + 1) <= 9 {
+            for cx in lo_x..=hi_x {
+                for cy in lo_y..=hi_y {
+                    if let Some(found) = buckets.get(&(cx, cy)) {
                         candidates.extend_from_slice(found);
                     }
                 }
             }
+        } else {
+            let samples = (length(a, b) / cell).ceil() as usize + 1;
+            for k in 0..=samples {
+                let t = k as f64 / samples as f64;
+                let (cx, cy) = bucket(ax + t * (bx - ax), ay + t * (by - ay));
+                for dx in -1..=1 {
+                    for dy in -1..=1 {
+                        if let Some(found) = buckets.get(&(cx + dx, cy + dy)) {
+                            candidates.extend_from_slice(found);
+                        }
+                    }
+                }
+            }
+            candidates.sort_unstable();
+            candidates.dedup();
         }
-        candidates.sort_unstable();
-        candidates.dedup();
         for &(vr, vi) in &candidates {
             let v = rings[vr][vi];
             if let Some((along, _)) = near_segment(a, b, v, reach) {
