@@ -55,9 +55,13 @@ pub(crate) fn reconstruct_object(
     let lift_options = LiftOptions {
         green_height: options.green_height,
     };
-    let patches: Vec<LayerPatch> = in_index_order(
+    // Each layer's triangulations are dropped as soon as its patch and report are made (only
+    // the overlay is kept, and only for the diagnostics), so that the triangulations of every
+    // layer, the patches and the mesh are never all alive at once.
+    let keep_overlays = options.keep_diagnostics;
+    let lifted: Vec<(LayerPatch, LayerReport, Option<LayerOverlay>)> = in_index_order(
         layers
-            .par_iter()
+            .into_par_iter()
             .enumerate()
             .map(|(k, layer)| {
                 let spec = LayerSpec {
@@ -75,10 +79,28 @@ pub(crate) fn reconstruct_object(
                 )
                 .map_err(|e| (Place::Layer(k), e.into()));
                 tick();
-                patch
+                let patch = patch?;
+                let report = report::layer_report(
+                    k,
+                    &slices[k],
+                    &slices[k + 1],
+                    &layer.overlay,
+                    &layer.falling,
+                    &layer.rising,
+                    &patch,
+                );
+                Ok((patch, report, keep_overlays.then_some(layer.overlay)))
             })
             .collect(),
     )?;
+    let mut patches = Vec::with_capacity(lifted.len());
+    let mut layer_reports = Vec::with_capacity(lifted.len());
+    let mut overlays = Vec::new();
+    for (patch, report, overlay) in lifted {
+        patches.push(patch);
+        layer_reports.push(report);
+        overlays.extend(overlay);
+    }
     let caps = build_caps(
         &slices,
         &grid,
@@ -94,8 +116,9 @@ pub(crate) fn reconstruct_object(
     let started = Instant::now();
     let mut assembler = MeshAssembler::new();
     assembler.add(&caps[0]);
-    for patch in &patches {
-        assembler.add(patch);
+    // Each patch is freed once welded in, while the mesh grows.
+    for patch in patches {
+        assembler.add(&patch);
     }
     assembler.add(&caps[1]);
     let mut mesh = assembler.finish();
@@ -127,22 +150,6 @@ pub(crate) fn reconstruct_object(
     let check = check_in_parallel(&mesh, reusable);
     times.check = started.elapsed().as_secs_f64();
 
-    let layer_reports: Vec<LayerReport> = layers
-        .iter()
-        .zip(&patches)
-        .enumerate()
-        .map(|(k, (layer, patch))| {
-            report::layer_report(
-                k,
-                &slices[k],
-                &slices[k + 1],
-                &layer.overlay,
-                &layer.falling,
-                &layer.rising,
-                patch,
-            )
-        })
-        .collect();
     let repairs = slices
         .iter()
         .enumerate()
@@ -163,7 +170,7 @@ pub(crate) fn reconstruct_object(
         grid,
         slices,
         splits,
-        layers: layers.into_iter().map(|l| l.overlay).collect(),
+        layers: overlays,
     });
     Ok(ObjectReconstruction {
         name: object.name.clone(),
