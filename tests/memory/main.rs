@@ -14,9 +14,10 @@ use strata_tests::generate;
 static HEAP: PeakAlloc = PeakAlloc;
 
 /// Bytes of peak heap (above what was live before) per input vertex that a reconstruction may
-/// use. Measured: 2.5–3.9 KiB at every size from ~300 to ~10,000 input vertices (the output
-/// mesh and report plus the stages' working sets); the bound leaves twice that.
-const BYTES_PER_VERTEX: f64 = 8.0 * 1024.0;
+/// use. Measured: 0.9–1.1 KiB at every size from ~300 to ~12,000 input vertices (the output
+/// mesh and report plus the stages' working sets; 2.5–3.9 KiB while every layer's
+/// triangulations were kept until the mesh was welded); the bound leaves about three times that.
+const BYTES_PER_VERTEX: f64 = 3.0 * 1024.0;
 /// The per-vertex peak at the largest size may be at most this many times the one at the
 /// smallest: a cost that grows faster than the input would break it within the sizes tried.
 const GROWTH: f64 = 2.0;
