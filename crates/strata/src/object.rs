@@ -166,7 +166,7 @@ pub(crate) fn reconstruct_object(
         optimiser,
         times,
     );
-    let diagnostics = options.keep_diagnostics.then(|| Diagnostics {
+    let diagnostics = options.keep_diagnostics.then_some(Diagnostics {
         grid,
         slices,
         splits,
