@@ -309,6 +309,8 @@ fn overlay_to_fixpoint(
     let mut splits: Vec<Vec<SplitPoint>> = vec![Vec::new(); slices.len()];
     let mut layers: Vec<Option<LayerOverlay>> = vec![None; layer_count];
     let mut dirty = vec![true; layer_count];
+    // The split sets (lower, upper) each layer was last overlaid with.
+    let mut used: Vec<[Vec<SplitPoint>; 2]> = vec![[Vec::new(), Vec::new()]; layer_count];
     let mut shared_segments: Vec<Option<SegmentIndex>> = vec![None; slices.len()];
     for round in 1..=options.max_split_rounds {
         let recomputed: Vec<(usize, LayerOverlay)> = in_index_order(
@@ -330,6 +332,7 @@ fn overlay_to_fixpoint(
                 .collect(),
         )?;
         for (k, overlay) in recomputed {
+            used[k] = [splits[k].clone(), splits[k + 1].clone()];
             layers[k] = Some(overlay);
         }
         // The split set each slice needs now: the union of what both neighbouring layers report,
@@ -349,15 +352,21 @@ fn overlay_to_fixpoint(
             })
             .collect();
         share_splits_of_common_segments(slices, &mut shared_segments, &mut wanted);
-        let mut changed = vec![false; slices.len()];
-        for (s, (slice_splits, wanted)) in splits.iter_mut().zip(wanted).enumerate() {
-            if wanted != *slice_splits {
-                *slice_splits = wanted;
-                changed[s] = true;
-            }
-        }
+        // A layer is overlaid again only if a slice of it now wants a split point that is
+        // neither one it was overlaid with nor one it found itself: inserting a point where the
+        // layer already splits the segment changes nothing (in round 1 every layer finds its
+        // own junctions, which its neighbours then want too; without this every layer with a
+        // junction would be overlaid twice).
         for (k, d) in dirty.iter_mut().enumerate() {
-            *d = changed[k] || changed[k + 1];
+            let Some(layer) = &layers[k] else {
+                *d = true;
+                continue;
+            };
+            *d = !covers(&wanted[k], &used[k][0], &layer.lower_splits)
+                || !covers(&wanted[k + 1], &used[k][1], &layer.upper_splits);
+        }
+        for (slice_splits, wanted) in splits.iter_mut().zip(wanted) {
+            *slice_splits = wanted;
         }
         if !dirty.iter().any(|&d| d) {
             let layers = layers.into_iter().flatten().collect();
@@ -444,15 +453,32 @@ fn share_splits_of_common_segments(
 /// Sorts split points by segment and position and removes duplicates, so that split sets can be
 /// compared exactly.
 fn canonicalise(splits: &mut Vec<SplitPoint>) {
-    let key = |s: &SplitPoint| {
-        (
-            s.segment,
-            (s.position.x + 0.0).to_bits(),
-            (s.position.y + 0.0).to_bits(),
-        )
-    };
-    splits.sort_by_key(key);
-    splits.dedup_by_key(|s| key(s));
+    splits.sort_by_key(split_key);
+    splits.dedup_by_key(|s| split_key(s));
+}
+
+/// A split point's identity: its segment and exact position (`+ 0.0` makes -0 and 0 one key).
+fn split_key(s: &SplitPoint) -> (SegmentRef, u64, u64) {
+    (
+        s.segment,
+        (s.position.x + 0.0).to_bits(),
+        (s.position.y + 0.0).to_bits(),
+    )
+}
+
+/// Whether every split point of `wanted` is in `used` or in `found`.
+fn covers(wanted: &[SplitPoint], used: &[SplitPoint], found: &[SplitPoint]) -> bool {
+    // Most often nothing changed: both are canonical, so compare them in order first.
+    if wanted.len() == used.len()
+        && wanted
+            .iter()
+            .zip(used)
+            .all(|(a, b)| split_key(a) == split_key(b))
+    {
+        return true;
+    }
+    let known: std::collections::HashSet<_> = used.iter().chain(found).map(split_key).collect();
+    wanted.iter().all(|w| known.contains(&split_key(w)))
 }
 
 fn triangulate_layer(
