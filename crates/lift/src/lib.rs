@@ -46,7 +46,7 @@ use strata_core::{
 };
 use thiserror::Error;
 
-pub use assemble::MeshAssembler;
+pub use assemble::{MeshAssembler, assemble_in_parallel};
 pub use heights::GreenHeight;
 pub use sheets::{SheetSeparation, separate_sheets, separate_sheets_with};
 

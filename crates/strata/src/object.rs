@@ -9,7 +9,7 @@ use strata_core::{
     ColouredPolygon, ContourObject, DVec2, Grid, LayerOverlay, NormalisedSlice,
     RegionTriangulation, SegmentRef, SplitPoint, checks,
 };
-use strata_lift::{LayerPatch, LayerSpec, LiftOptions, MeshAssembler};
+use strata_lift::{LayerPatch, LayerSpec, LiftOptions};
 use strata_overlay::{normalise_slice, overlay_layer};
 
 use crate::report::{self, LayerReport, RepairReport, StageTimes};
@@ -114,14 +114,13 @@ pub(crate) fn reconstruct_object(
     times.lift = started.elapsed().as_secs_f64();
 
     let started = Instant::now();
-    let mut assembler = MeshAssembler::new();
-    assembler.add(&caps[0]);
-    // Each patch is freed once welded in, while the mesh grows.
-    for patch in patches {
-        assembler.add(&patch);
-    }
-    assembler.add(&caps[1]);
-    let mut mesh = assembler.finish();
+    let in_order: Vec<&LayerPatch> = std::iter::once(&caps[0])
+        .chain(&patches)
+        .chain(std::iter::once(&caps[1]))
+        .collect();
+    let mut mesh = strata_lift::assemble_in_parallel(&in_order);
+    drop(in_order);
+    drop(patches);
     let (non_manifold, table) = rayon::join(
         || checks::non_manifold_vertices(&mesh),
         || checks::EdgeTable::new(&mesh),
