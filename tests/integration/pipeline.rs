@@ -70,6 +70,10 @@ fn identical_slices_are_all_walls() {
         for layer in &object.report.layers {
             assert_eq!(layer.falling_regions + layer.rising_regions, 0, "{name}");
             assert!(layer.wall_pieces > 0, "{name}");
+            // No region: an area of +0, never the -0 a float sum of nothing gives.
+            for area in [layer.falling_area, layer.rising_area] {
+                assert!(area == 0.0 && area.is_sign_positive(), "{name}: {area:?}");
+            }
         }
         assert_eq!(object.report.steiner_points, 0, "{name}");
     }

@@ -143,6 +143,10 @@ fn help_has_an_example() {
 }
 
 #[test]
+#[cfg_attr(
+    not(debug_assertions),
+    ignore = "the debug-panic command exists only in debug builds"
+)]
 fn internal_errors_exit_with_status_2_and_ask_for_a_report() {
     let output = strata(&["debug-panic"]);
     assert_eq!(output.status.code(), Some(2));

@@ -255,8 +255,9 @@ pub(crate) fn layer_report(
     let regions = || falling.iter().chain(rising);
     let alpha = min_option(regions().map(|r| deg(r.stats.alpha_t1)));
     let min_angle_t2 = min_option(regions().map(|r| deg(r.stats.min_angle_t2)));
-    let falling_area: f64 = overlay.falling.iter().map(|p| p.area()).sum();
-    let rising_area: f64 = overlay.rising.iter().map(|p| p.area()).sum();
+    // Folded from +0.0: `Sum` for floats starts at -0.0, which an empty side would report.
+    let falling_area = overlay.falling.iter().fold(0.0, |a, p| a + p.area());
+    let rising_area = overlay.rising.iter().fold(0.0, |a, p| a + p.area());
     let dz = upper.z - lower.z;
     let intersection = lower.area() - falling_area;
     let q = &patch.quality;
