@@ -8,12 +8,13 @@
 //!
 //! Runs in-process (the `xtask` alias builds in release). Every row is the best wall time of
 //! `R` runs of `strata::reconstruct`; the stage times are those of the best run. Peak memory is
-//! the largest over the runs of the peak of live heap bytes above what was live before the run, counted by the counting
-//! global allocator of `main.rs` (`peak_alloc`), reset before every run; it includes the
-//! output mesh and report. `bare CDTs` is the floor: the best of `R` runs of spade's
-//! `bulk_load_cdt` alone on every region the pipeline triangulates (`strata_tests::floor`),
-//! on as many threads; `× CDTs` is the pipeline's wall time over it. The growth exponent `log(t₂/t₁) / log(n₂/n₁)` compares a row with
-//! the row of the next smaller size of the same shape: 1 is linear.
+//! the largest over the runs of the peak of live heap bytes above what was live before the
+//! run, counted by the counting global allocator of `main.rs` (`peak_alloc`), reset before
+//! every run; it includes the output mesh and report. `bare CDTs` is the floor: the best of `R`
+//! runs of spade's `bulk_load_cdt` alone on every region the pipeline triangulates
+//! (`strata_tests::floor`), on as many threads; `× CDTs` is the pipeline's wall time over it.
+//! The growth exponent `log(t₂/t₁) / log(n₂/n₁)` compares a row with the row of the next
+//! smaller size of the same shape: 1 is linear.
 
 use std::time::Instant;
 

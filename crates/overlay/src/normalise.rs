@@ -24,8 +24,9 @@ use crate::{OverlayError, OverlayOptions};
 /// become new vertices (snapped to the grid); every other surviving input vertex is kept, including
 /// collinear ones. A segment that passes within two grid steps of another vertex of the slice is
 /// routed through that vertex and the rings are overlaid again, so that no later overlay can snap
-/// the contour into touching itself away from a vertex. Outer rings come out counter-clockwise and holes clockwise, each ring simple
-/// and starting at its smallest vertex (by x, then y); rings may touch each other at vertices.
+/// the contour into touching itself away from a vertex. Outer rings come out counter-clockwise
+/// and holes clockwise, each ring simple and starting at its smallest vertex (by x, then y);
+/// rings may touch each other at vertices.
 ///
 /// Every change is reported in [`NormalisedSlice::repairs`], sorted by input ring.
 pub fn normalise_slice(

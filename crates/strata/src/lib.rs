@@ -299,13 +299,8 @@ fn run(
         .objects
         .par_iter()
         .map(|object| {
-            object::reconstruct_object(object, options, fallback_spacing, &tick).map_err(
-                |(place, source)| ReconstructError::Stage {
-                    object: object.name.clone(),
-                    place,
-                    source: Box::new(source),
-                },
-            )
+            object::reconstruct_object(object, options, fallback_spacing, &tick)
+                .map_err(stage_error(object))
         })
         .collect();
     let objects = object::in_index_order(objects)?;
@@ -334,11 +329,7 @@ pub fn inspect_layer(
     layer: usize,
     options: &Options,
 ) -> Result<LayerInspection, ReconstructError> {
-    let single = ContourStack {
-        units: None,
-        objects: vec![object.clone()],
-    };
-    single.validate(&options.limits)?;
+    validate_object(object, options)?;
     if layer + 1 >= object.slices.len() {
         return Err(ReconstructError::NoSuchLayer {
             object: object.name.clone(),
@@ -346,13 +337,7 @@ pub fn inspect_layer(
             layers: object.slices.len().saturating_sub(1),
         });
     }
-    object::inspect_layer(object, layer, options).map_err(|(place, source)| {
-        ReconstructError::Stage {
-            object: object.name.clone(),
-            place,
-            source: Box::new(source),
-        }
-    })
+    object::inspect_layer(object, layer, options).map_err(stage_error(object))
 }
 
 /// The final overlay of every layer of `object` (layer `k` lies between slices `k` and
@@ -362,16 +347,8 @@ pub fn layer_overlays(
     object: &strata_core::ContourObject,
     options: &Options,
 ) -> Result<Vec<strata_core::LayerOverlay>, ReconstructError> {
-    let single = ContourStack {
-        units: None,
-        objects: vec![object.clone()],
-    };
-    single.validate(&options.limits)?;
-    object::layer_overlays(object, options).map_err(|(place, source)| ReconstructError::Stage {
-        object: object.name.clone(),
-        place,
-        source: Box::new(source),
-    })
+    validate_object(object, options)?;
+    object::layer_overlays(object, options).map_err(stage_error(object))
 }
 
 /// What normalisation repairs in each object of `stack` (object name, repairs), without
@@ -387,13 +364,33 @@ pub fn normalisation_repairs(
         .map(|object| {
             object::normalisation_repairs(object, options)
                 .map(|repairs| (object.name.clone(), repairs))
-                .map_err(|(place, source)| ReconstructError::Stage {
-                    object: object.name.clone(),
-                    place,
-                    source: Box::new(source),
-                })
+                .map_err(stage_error(object))
         })
         .collect()
+}
+
+/// Checks one object against the contour model, as a stack of its own.
+fn validate_object(
+    object: &strata_core::ContourObject,
+    options: &Options,
+) -> Result<(), ReconstructError> {
+    let single = ContourStack {
+        units: None,
+        objects: vec![object.clone()],
+    };
+    single.validate(&options.limits)?;
+    Ok(())
+}
+
+/// Turns a stage's `(place, error)` into the error of `object`.
+fn stage_error(
+    object: &strata_core::ContourObject,
+) -> impl Fn((Place, StageError)) -> ReconstructError + '_ {
+    |(place, source)| ReconstructError::Stage {
+        object: object.name.clone(),
+        place,
+        source: Box::new(source),
+    }
 }
 
 /// Median spacing between consecutive slices over the whole stack.
