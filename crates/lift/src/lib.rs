@@ -5,9 +5,11 @@
 //! identity, never by distance.
 //!
 //! **Owns:** heights ([`GreenHeight`]), junction copies, wall strips, flat caps, welding
-//! ([`MeshAssembler`]) and the orientation of the output (triangles face out of the solid).
+//! ([`MeshAssembler`], and [`assemble_in_parallel`], which makes the same mesh on rayon's
+//! current pool) and the orientation of the output (triangles face out of the solid).
 //! **Must not know:** how overlays or triangulations are computed (it receives `strata-core`
-//! types), files, threads.
+//! types), files, how many threads there are (the caller's pool decides; output never
+//! depends on it).
 //!
 //! ## How a layer becomes surface
 //! A layer lies between a lower slice at `z_lower` and an upper slice at `z_upper`.
