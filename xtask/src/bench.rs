@@ -8,9 +8,9 @@
 //!
 //! Runs in-process (the `xtask` alias builds in release). Every row is the best wall time of
 //! `R` runs of `strata::reconstruct`; the stage times are those of the best run. Peak memory is
-//! the largest over the runs of the peak of live heap bytes above what was live before the
-//! run, counted by the counting global allocator of `main.rs` (`peak_alloc`), reset before
-//! every run; it includes the output mesh and report. `bare CDTs` is the floor: the best of `R`
+//! the peak of live heap bytes above what was live before the run, in one more run of its own
+//! counted by the global allocator of `heap.rs` (counting is off in the timed runs, where it
+//! would slow allocation down); it includes the output mesh and report. `bare CDTs` is the floor: the best of `R`
 //! runs of spade's `bulk_load_cdt` alone on every region the pipeline triangulates
 //! (`strata_tests::floor`), on as many threads; `× CDTs` is the pipeline's wall time over it.
 //! The growth exponent `log(t₂/t₁) / log(n₂/n₁)` compares a row with the row of the next
@@ -135,15 +135,10 @@ fn measure(shape: Shape, stack: &ContourStack, args: &Args) -> Result<Row, Strin
     let vertices = stack.vertex_count();
     let slices = stack.objects.iter().map(|o| o.slices.len()).sum();
     let mut best: Option<Row> = None;
-    let mut peak_max = 0;
     for _ in 0..args.repeat {
-        let before = HEAP.current_usage();
-        HEAP.reset_peak_usage();
         let start = Instant::now();
         let result = reconstruct(stack, &options);
         let wall = start.elapsed().as_secs_f64();
-        let peak = HEAP.peak_usage().saturating_sub(before);
-        peak_max = peak_max.max(peak);
         let result = result.map_err(|e| format!("{} {vertices}: {e}", shape.name()))?;
         let mut times = StageTimes::default();
         let mut triangles = 0;
@@ -160,13 +155,16 @@ fn measure(shape: Shape, stack: &ContourStack, args: &Args) -> Result<Row, Strin
                 triangles,
                 wall,
                 bare_cdts: f64::NAN,
-                peak,
+                peak: 0,
                 times,
             });
         }
     }
     let mut best = best.ok_or_else(|| "no run".to_owned())?;
-    best.peak = peak_max;
+    // The peak in a run of its own: counting slows allocation down, so the timed runs do not.
+    let (result, peak) = HEAP.peak_of(|| reconstruct(stack, &options).map(drop));
+    result.map_err(|e| format!("{} {vertices}: {e}", shape.name()))?;
+    best.peak = peak;
     best.bare_cdts = measure_bare_cdts(stack, &options, args)?;
     Ok(best)
 }

@@ -4,17 +4,15 @@ mod bench;
 mod docs;
 mod fixtures;
 mod fuzz;
+mod heap;
 mod torture;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use peak_alloc::PeakAlloc;
-
-/// Counts live and peak heap bytes for `cargo xtask bench` (one relaxed atomic add per
-/// allocation, which the other tasks do not notice).
+/// Counts live and peak heap bytes for `cargo xtask bench`, only while asked to.
 #[global_allocator]
-pub(crate) static HEAP: PeakAlloc = PeakAlloc;
+pub(crate) static HEAP: heap::CountingHeap = heap::CountingHeap;
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();

@@ -2,7 +2,7 @@
 //! counts so that they cross about every ten vertices, at 1k, 10k, 100k and 1M input vertices
 //! (both slices together). Normalisation is timed separately on one slice, and i_overlay's plain
 //! integer difference of the same two rings (no provenance, no second region set, no walls) as the
-//! engine's floor.
+//! engine's floor, under each of its solver strategies (the layer overlay uses `Auto`).
 
 use std::f64::consts::TAU;
 
@@ -106,20 +106,27 @@ fn engine_floor(c: &mut Criterion) {
         let (a, b) = (ints(&l), ints(&u));
         group.throughput(Throughput::Elements((a.len() + b.len()) as u64));
         group.sample_size(10);
-        group.bench_with_input(BenchmarkId::from_parameter(total), &total, |bench, _| {
-            bench.iter(|| {
-                let solver = Solver {
-                    strategy: Strategy::Auto,
-                    precision: Precision::HIGH,
-                    multithreading: None,
-                };
-                let mut overlay =
-                    Overlay::new_custom(a.len() + b.len(), Default::default(), solver);
-                overlay.add_contour(&a, ShapeType::Subject);
-                overlay.add_contour(&b, ShapeType::Clip);
-                overlay.overlay(OverlayRule::Difference, FillRule::EvenOdd)
-            })
-        });
+        for (name, strategy) in [
+            ("auto", Strategy::Auto),
+            ("list", Strategy::List),
+            ("tree", Strategy::Tree),
+            ("frag", Strategy::Frag),
+        ] {
+            group.bench_with_input(BenchmarkId::new(name, total), &total, |bench, _| {
+                bench.iter(|| {
+                    let solver = Solver {
+                        strategy,
+                        precision: Precision::HIGH,
+                        multithreading: None,
+                    };
+                    let mut overlay =
+                        Overlay::new_custom(a.len() + b.len(), Default::default(), solver);
+                    overlay.add_contour(&a, ShapeType::Subject);
+                    overlay.add_contour(&b, ShapeType::Clip);
+                    overlay.overlay(OverlayRule::Difference, FillRule::EvenOdd)
+                })
+            });
+        }
     }
     group.finish();
 }
