@@ -163,6 +163,14 @@ fn steiner_point_not_exact_at_1e6_offset() {
     assert_passes("steiner-point-not-exact-at-1e6-offset.json");
 }
 
+/// Fixed: an object 0.06 wide at a 10^6 offset had a grid step of 2 ulps, so a Steiner point a
+/// quarter of a step off the grid rounded and flipped a triangle; the grid's floor is now
+/// 32 ulps there (`strata_overlay::choose_grid`).
+#[test]
+fn steiner_point_rounds_in_a_tiny_object_far_from_the_origin() {
+    assert_passes("steiner-point-rounds-in-a-tiny-object-far-from-the-origin.json");
+}
+
 #[test]
 #[ignore = "issue: a vertex on the other slice's edge midpoint at a 1e6 offset leaves a rounding-wide region STCC cannot fill (overlay/stcc)"]
 fn vertex_on_edge_midpoint_at_1e6_offset_leaves_no_room_for_a_steiner_point() {

@@ -148,8 +148,13 @@ fn pow2_ceil(x: f64) -> f64 {
 ///
 /// The step is the smallest power of two with `extent / step ≤ 2^grid_bits` (`extent` = the
 /// larger side of the object's bounding box), so it lies in `[2^-grid_bits, 2^(1-grid_bits))`
-/// of the extent; but it is never finer than `2^-51` of the power of two just below the largest
-/// absolute coordinate, so that every grid point near the object is an exact `f64`. The origin
+/// of the extent; but it is never finer than `2^-46` of the power of two just below the largest
+/// absolute coordinate, so that every grid point near the object is an exact `f64` and so are
+/// the points STCC places at a half or a quarter of a step (midpoints, midpoints of midpoints),
+/// with room to spare for the ones it must round (incentres). That floor only decides for an
+/// object smaller than 2^-16 of its distance from the origin (at 2^-51, the floor before,
+/// rounded Steiner points of such objects flipped triangles in about 1 of 300 generated hard
+/// stacks). The origin
 /// is the grid point nearest the box centre, which keeps every grid coordinate of the object
 /// within `±(2^(grid_bits-1) + 1)`, inside the integer engine's range.
 ///
@@ -182,9 +187,10 @@ pub fn choose_grid(object: &ContourObject, options: &OverlayOptions) -> Result<G
     }
     let extent = (max - min).max_element();
     let max_abs = min.abs().max(max.abs()).max_element();
-    // Keep every multiple of the step up to 2^(E+2) > 2·max_abs exact (53 bits of mantissa).
+    // Keep every multiple of a 32nd of the step up to 2^(E+2) > 2·max_abs exact (53 bits of
+    // mantissa), where 2^E ≤ max_abs.
     let exact_floor = if max_abs.is_normal() {
-        pow2_floor(max_abs) * 2f64.powi(-51)
+        pow2_floor(max_abs) * 2f64.powi(-46)
     } else {
         f64::MIN_POSITIVE
     };
@@ -257,7 +263,7 @@ mod tests {
         // A tiny object far from the origin: the f64 spacing decides.
         let o = object(&[[1e9, 1e9], [1e9 + 1e-6, 1e9], [1e9, 1e9 + 1e-6]]);
         let grid = choose_grid(&o, &OverlayOptions::default()).unwrap();
-        assert!(grid.step >= 2f64.powi(29 - 51));
+        assert!(grid.step >= 2f64.powi(29 - 46));
         let map = GridMap::new(&grid).unwrap();
         let q = map.snap(DVec2::new(1e9 + 1e-6, 1e9)).unwrap();
         assert_eq!(map.exact(map.position(q)), Some(q));

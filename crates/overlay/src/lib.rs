@@ -15,8 +15,9 @@
 //!
 //! **The grid.** [`choose_grid`] picks one grid per object: the step is the smallest power of two
 //! with `extent / step ≤ 2^grid_bits` (default 30, so the step is between 2⁻³⁰ and 2⁻²⁹ of the
-//! larger side of the bounding box), never finer than 2⁻⁵¹ of the largest coordinate's power of two
-//! (so every grid point near the object is an exact `f64` and converting back is exact), with the
+//! larger side of the bounding box), never finer than 2⁻⁴⁶ of the largest coordinate's power of two
+//! (so every grid point near the object, and every point a 32nd of a step off the grid, is an
+//! exact `f64`: converting back is exact and STCC's midpoints stay exact), with the
 //! origin on the grid point nearest the box centre. Every grid coordinate then fits in
 //! `±(2^29 + 1)`, inside i_overlay's `i32` range (`±(2^30 − 1)`). All 2D topology runs on these
 //! integers; floats appear only at the border ([`Grid::position`]).
