@@ -7,7 +7,7 @@ use std::time::Instant;
 use strata::core::NamedMesh;
 use strata::io::{MeshFormat, WriteOptions};
 use strata::lift::GreenHeight;
-use strata::{Caps, ObjectReconstruction, Options, Reconstruction, RunReport};
+use strata::{Caps, MeshReport, ObjectReconstruction, Options, Reconstruction, RunReport};
 
 use crate::Failure;
 use crate::input::{Input, read_input};
@@ -15,7 +15,7 @@ use crate::input::{Input, read_input};
 /// Arguments of `strata build`.
 #[derive(clap::Args, Debug, Clone)]
 #[command(
-    after_help = "Examples:\n  strata build fixtures/y-branch.json -o y-branch.glb --report y-branch-report.json\n  strata build plan.dcm --roi Liver --roi Heart -o organs.obj --optimise=3\n\nExit status: 0 ok, 1 bad input or unwritable output (nothing is written), 2 internal error."
+    after_help = "Examples:\n  strata build fixtures/y-branch.json -o y-branch.glb --report y-branch-report.json\n  strata build plan.dcm --roi Liver --roi Heart -o organs.obj --optimise=3\n\nExit status: 0 ok, 1 bad input or unwritable output (nothing is written), 2 internal error\n(a bug, including a mesh that fails its watertight, manifold or volume checks; nothing is\nwritten then either)."
 )]
 pub struct BuildArgs {
     /// The contour file: strata-contours/1 JSON or DICOM RTSTRUCT, recognised by content.
@@ -180,13 +180,15 @@ pub struct Outputs<'a> {
     pub picture: Option<PathBuf>,
 }
 
-/// Writes the mesh, the report and the picture, each atomically.
+/// Writes the mesh, the report and the picture, each atomically; nothing at all when some
+/// object's mesh is not a valid solid (see [`require_valid_solids`]).
 pub fn write_outputs(
     result: &Reconstruction,
     input_name: &str,
     units: Option<&str>,
     outputs: &Outputs,
 ) -> Result<(), Failure> {
+    require_valid_solids(result)?;
     let meshes: Vec<NamedMesh> = result
         .objects
         .iter()
@@ -214,6 +216,57 @@ pub fn write_outputs(
             .map_err(|e| Failure::Write(e.to_string()))?;
     }
     Ok(())
+}
+
+/// Every mesh the library returns is a valid solid (closed, manifold, consistently oriented,
+/// no zero-area triangle, positive volume) and the library checks it; a mesh that is not is a
+/// bug, so it is an internal error (exit status 2) that names each failing object and what
+/// failed, and nothing is written.
+pub fn require_valid_solids(result: &Reconstruction) -> Result<(), Failure> {
+    let failures: Vec<String> = result
+        .objects
+        .iter()
+        .filter_map(|o| {
+            let problems = solid_problems(&o.report.mesh);
+            (!problems.is_empty()).then(|| format!("object {:?}: {}", o.name, problems.join(", ")))
+        })
+        .collect();
+    if failures.is_empty() {
+        Ok(())
+    } else {
+        Err(Failure::Internal(format!(
+            "the mesh failed its checks, so nothing was written:\n  {}",
+            failures.join("\n  ")
+        )))
+    }
+}
+
+/// What makes `mesh` not a valid solid, in words; empty when it is one.
+fn solid_problems(mesh: &MeshReport) -> Vec<String> {
+    let mut problems = Vec::new();
+    if !mesh.watertight {
+        problems.push(
+            "not watertight (an edge without exactly two consistently oriented triangles)"
+                .to_owned(),
+        );
+    }
+    if !mesh.edge_manifold {
+        problems.push("an edge with three or more triangles".to_owned());
+    }
+    if mesh.non_manifold_vertices > 0 {
+        problems.push(format!(
+            "{} non-manifold vertices",
+            mesh.non_manifold_vertices
+        ));
+    }
+    if mesh.degenerate_triangles > 0 {
+        problems.push(format!("{} zero-area triangles", mesh.degenerate_triangles));
+    }
+    // NaN counts as a failure too.
+    if !(mesh.volume > 0.0) {
+        problems.push(format!("volume {} (not positive)", mesh.volume));
+    }
+    problems
 }
 
 /// One line per object for people.
@@ -365,5 +418,51 @@ mod tests {
         assert_eq!(o.caps, Caps::Tent);
         assert_eq!(o.green_height, GreenHeight::Distance);
         assert_eq!(o.threads, Some(3));
+    }
+
+    fn cube() -> Reconstruction {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/cube.json");
+        let read = strata::io::read_contours_json(&path).expect("the cube fixture reads");
+        strata::reconstruct(&read.stack, &Options::default()).expect("the cube reconstructs")
+    }
+
+    #[test]
+    fn a_mesh_that_fails_its_checks_is_an_internal_error_naming_the_object() {
+        let mut result = cube();
+        assert!(require_valid_solids(&result).is_ok());
+        let mesh = &mut result.objects[0].report.mesh;
+        mesh.watertight = false;
+        mesh.degenerate_triangles = 2;
+        mesh.volume = f64::NAN;
+        let Err(Failure::Internal(message)) = require_valid_solids(&result) else {
+            panic!("a broken mesh must be refused as an internal error");
+        };
+        let name = &result.objects[0].name;
+        assert!(message.contains(&format!("object {name:?}")), "{message}");
+        assert!(message.contains("not watertight"), "{message}");
+        assert!(message.contains("2 zero-area triangles"), "{message}");
+        assert!(message.contains("volume NaN"), "{message}");
+        assert!(message.contains("nothing was written"), "{message}");
+    }
+
+    #[test]
+    fn nothing_is_written_for_a_mesh_that_fails_its_checks() {
+        let mut result = cube();
+        result.objects[0].report.mesh.non_manifold_vertices = 1;
+        let dir = std::env::temp_dir().join(format!("strata-invalid-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("a temporary directory");
+        let (mesh, report) = (dir.join("out.glb"), dir.join("report.json"));
+        let outputs = Outputs {
+            mesh: &mesh,
+            format: MeshFormat::Glb,
+            report: Some(&report),
+            picture: None,
+        };
+        assert!(matches!(
+            write_outputs(&result, "cube.json", None, &outputs),
+            Err(Failure::Internal(_))
+        ));
+        assert!(!mesh.exists() && !report.exists());
+        std::fs::remove_dir_all(&dir).expect("cleaned up");
     }
 }
