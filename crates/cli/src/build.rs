@@ -263,7 +263,7 @@ fn solid_problems(mesh: &MeshReport) -> Vec<String> {
         problems.push(format!("{} zero-area triangles", mesh.degenerate_triangles));
     }
     // NaN counts as a failure too.
-    if !(mesh.volume > 0.0) {
+    if mesh.volume.is_nan() || mesh.volume <= 0.0 {
         problems.push(format!("volume {} (not positive)", mesh.volume));
     }
     problems
