@@ -522,24 +522,16 @@ fn measure_roof(
     spec: &LayerSpec,
     id: RegionId,
 ) {
-    let mut edges: Vec<([u32; 2], u32)> = Vec::with_capacity(lifted.len() * 3);
-    for (t, tri) in lifted.iter().enumerate() {
-        for i in 0..3 {
-            let (a, b) = (tri[i], tri[(i + 1) % 3]);
-            edges.push(([a.min(b), a.max(b)], t as u32));
-        }
-    }
-    edges.sort_unstable();
-    for pair in edges.windows(2) {
-        if pair[0].0 == pair[1].0 {
-            let t1 = first_triangle + pair[0].1 as usize;
-            let t2 = first_triangle + pair[1].1 as usize;
-            let angle = dihedral(&builder.patch, t1, t2);
-            let quality = &mut builder.patch.quality;
-            quality.roof_internal_edges += 1;
-            quality.roof_internal_dihedral_sum += angle;
-            quality.roof_internal_min_dihedral = quality.roof_internal_min_dihedral.min(angle);
-        }
+    for (t1, t2) in triangles_sharing_lifted_edges(region, lifted) {
+        let angle = dihedral(
+            &builder.patch,
+            first_triangle + t1 as usize,
+            first_triangle + t2 as usize,
+        );
+        let quality = &mut builder.patch.quality;
+        quality.roof_internal_edges += 1;
+        quality.roof_internal_dihedral_sum += angle;
+        quality.roof_internal_min_dihedral = quality.roof_internal_min_dihedral.min(angle);
     }
     for (t, tri) in region.triangles.iter().enumerate() {
         let [a, b, c] = tri.vertices.map(|v| region.vertices[v as usize].position);
@@ -556,6 +548,61 @@ fn measure_roof(
         };
         builder.patch.quality.roof_volume += area * thickness;
     }
+}
+
+/// The pairs of triangles of `region` whose lifted copies (`lifted`) share an edge, in order of
+/// the edge's smaller region vertex.
+///
+/// Every triangle edge is bucketed under its smaller region vertex (a counting sort over the
+/// region's vertices, linear, where sorting all edges was a third of the lift stage) and paired
+/// within its bucket. Two lifted triangles share an edge only if their region triangles do,
+/// since distinct region vertices lift to distinct vertices; a shared region edge whose ends
+/// were lifted to different copies (a junction's top and bottom) is not shared when lifted.
+fn triangles_sharing_lifted_edges(
+    region: &RegionTriangulation,
+    lifted: &[[u32; 3]],
+) -> Vec<(u32, u32)> {
+    let edge = |t: usize, i: usize| {
+        let tri = region.triangles[t].vertices;
+        let (a, b) = (tri[i], tri[(i + 1) % 3]);
+        (a.min(b), a.max(b))
+    };
+    let mut bucket_start = vec![0u32; region.vertices.len() + 1];
+    for t in 0..region.triangles.len() {
+        for i in 0..3 {
+            bucket_start[edge(t, i).0 as usize + 1] += 1;
+        }
+    }
+    for v in 0..region.vertices.len() {
+        bucket_start[v + 1] += bucket_start[v];
+    }
+    // (larger vertex, triangle, corner the edge starts at), bucket after bucket.
+    let mut slots = vec![(0u32, 0u32, 0u8); region.triangles.len() * 3];
+    let mut next = bucket_start.clone();
+    for t in 0..region.triangles.len() {
+        for i in 0..3 {
+            let (low, high) = edge(t, i);
+            slots[next[low as usize] as usize] = (high, t as u32, i as u8);
+            next[low as usize] += 1;
+        }
+    }
+    let lifted_edge = |(_, t, i): (u32, u32, u8)| {
+        let tri = lifted[t as usize];
+        let (a, b) = (tri[i as usize], tri[(i as usize + 1) % 3]);
+        (a.min(b), a.max(b))
+    };
+    let mut pairs = Vec::with_capacity(region.triangles.len() * 3 / 2);
+    for v in 0..region.vertices.len() {
+        let bucket = &slots[bucket_start[v] as usize..bucket_start[v + 1] as usize];
+        for (k, &first) in bucket.iter().enumerate() {
+            for &second in &bucket[k + 1..] {
+                if first.0 == second.0 && lifted_edge(first) == lifted_edge(second) {
+                    pairs.push((first.1, second.1));
+                }
+            }
+        }
+    }
+    pairs
 }
 
 fn dihedral(patch: &LayerPatch, t1: usize, t2: usize) -> f64 {

@@ -525,3 +525,45 @@ fn distance_heights_stay_strictly_between_the_slices() {
         "{green:?}"
     );
 }
+
+/// The bucketed pairing of triangles that share a lifted edge finds exactly the pairs a
+/// comparison of every two triangles finds, with and without a junction lifted to two copies.
+#[test]
+fn triangles_sharing_lifted_edges_match_a_pairwise_search() {
+    let (_, _, falling) = crossing_squares();
+    let fan = star(&falling, p(0.5, 0.5));
+    let brute_force = |lifted: &[[u32; 3]]| {
+        let key = |t: usize, i: usize| {
+            let (a, b) = (lifted[t][i], lifted[t][(i + 1) % 3]);
+            (a.min(b), a.max(b))
+        };
+        let mut pairs = Vec::new();
+        for t1 in 0..lifted.len() {
+            for t2 in t1 + 1..lifted.len() {
+                if (0..3).any(|i| (0..3).any(|j| key(t1, i) == key(t2, j))) {
+                    pairs.push((t1 as u32, t2 as u32));
+                }
+            }
+        }
+        pairs
+    };
+    let same: Vec<[u32; 3]> = fan.triangles.iter().map(|t| t.vertices).collect();
+    // Vertex 2 is the junction (2, 1): give the triangles after the first using it another copy.
+    let mut copies = same.clone();
+    let mut seen = false;
+    for tri in &mut copies {
+        for v in tri.iter_mut().filter(|v| **v == 2) {
+            if seen {
+                *v = 100;
+            }
+            seen = true;
+        }
+    }
+    for lifted in [same, copies] {
+        let mut found = super::triangles_sharing_lifted_edges(&fan, &lifted);
+        found.sort_unstable();
+        let expected = brute_force(&lifted);
+        assert!(!expected.is_empty());
+        assert_eq!(found, expected);
+    }
+}
