@@ -554,8 +554,8 @@ fn measure_roof(
 /// the edge's smaller region vertex.
 ///
 /// Every triangle edge is bucketed under its smaller region vertex (a counting sort over the
-/// region's vertices, linear, where sorting all edges was a third of the lift stage) and paired
-/// within its bucket. Two lifted triangles share an edge only if their region triangles do,
+/// region's vertices, where sorting all edges at once was a third of the lift stage) and paired
+/// within its sorted bucket (a region edge has at most two triangles). Two lifted triangles share an edge only if their region triangles do,
 /// since distinct region vertices lift to distinct vertices; a shared region edge whose ends
 /// were lifted to different copies (a junction's top and bottom) is not shared when lifted.
 fn triangles_sharing_lifted_edges(
@@ -593,12 +593,12 @@ fn triangles_sharing_lifted_edges(
     };
     let mut pairs = Vec::with_capacity(region.triangles.len() * 3 / 2);
     for v in 0..region.vertices.len() {
-        let bucket = &slots[bucket_start[v] as usize..bucket_start[v + 1] as usize];
-        for (k, &first) in bucket.iter().enumerate() {
-            for &second in &bucket[k + 1..] {
-                if first.0 == second.0 && lifted_edge(first) == lifted_edge(second) {
-                    pairs.push((first.1, second.1));
-                }
+        let bucket = &mut slots[bucket_start[v] as usize..bucket_start[v + 1] as usize];
+        // Buckets are small but a fan can make one large: sort it rather than compare all pairs.
+        bucket.sort_unstable();
+        for pair in bucket.windows(2) {
+            if pair[0].0 == pair[1].0 && lifted_edge(pair[0]) == lifted_edge(pair[1]) {
+                pairs.push((pair[0].1, pair[1].1));
             }
         }
     }
