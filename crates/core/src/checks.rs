@@ -332,9 +332,10 @@ pub fn non_manifold_vertices(mesh: &TriMesh) -> Vec<u32> {
     // Buffers reused across vertices: this runs on every output mesh.
     let mut others: Vec<(u32, usize)> = Vec::new();
     let mut parent: Vec<usize> = Vec::new();
+    let mut link: Vec<(u32, u32)> = Vec::new();
     for v in 0..n {
         let around = &incident[start[v]..start[v + 1]];
-        if around.len() < 2 {
+        if around.len() < 2 || is_one_closed_fan(mesh, v as u32, around, &mut link) {
             continue;
         }
         // Link edges: the two other vertices of each incident triangle. Fans are connected
@@ -364,6 +365,42 @@ pub fn non_manifold_vertices(mesh: &TriMesh) -> Vec<u32> {
         }
     }
     out
+}
+
+/// True when the triangles `around` vertex `v` are one closed, consistently oriented fan: the
+/// sides opposite `v` (each in its triangle's order) chain into one cycle through all of them.
+/// Then the triangles are connected through their other vertices, so `v` is not a pinch. The
+/// usual case on a closed mesh, and cheaper than the general test, which every other vertex
+/// (a pinch, an open or inconsistently oriented fan, a triangle naming `v` twice) goes to.
+fn is_one_closed_fan(mesh: &TriMesh, v: u32, around: &[u32], link: &mut Vec<(u32, u32)>) -> bool {
+    link.clear();
+    for &t in around {
+        let tri = mesh.triangles[t as usize];
+        let Some(i) = tri.iter().position(|&w| w == v) else {
+            return false;
+        };
+        let (a, b) = (tri[(i + 1) % 3], tri[(i + 2) % 3]);
+        if a == v || b == v {
+            return false;
+        }
+        link.push((a, b));
+    }
+    // Follow the cycle from the first side. No side can be taken twice before the walk is back
+    // where it started (from a side taken twice it would repeat without ever getting back), so
+    // getting back after exactly `link.len()` sides means every side was taken once.
+    let (home, mut at) = link[0];
+    let mut taken = 1;
+    while at != home {
+        let Some(&(_, next)) = link.iter().find(|&&(from, _)| from == at) else {
+            return false;
+        };
+        at = next;
+        taken += 1;
+        if taken > link.len() {
+            return false;
+        }
+    }
+    taken == link.len()
 }
 
 /// Number of connected components (triangles connected through shared vertices).
@@ -727,6 +764,45 @@ mod tests {
         assert_eq!(check.unused_vertices, 1);
         assert_eq!(check.components, 1);
         assert!(!check.is_valid_solid());
+    }
+
+    #[test]
+    fn only_a_single_closed_oriented_fan_takes_the_quick_test() {
+        let around = |mesh: &TriMesh, v: u32| -> Vec<u32> {
+            (0..mesh.triangles.len() as u32)
+                .filter(|&t| mesh.triangles[t as usize].contains(&v))
+                .collect()
+        };
+        let mut link = Vec::new();
+        let cube = unit_cube();
+        for v in 0..8 {
+            assert!(is_one_closed_fan(&cube, v, &around(&cube, v), &mut link));
+        }
+        // Open fans (a triangle missing), a flipped triangle and a pinch all go to the general
+        // test, which still finds no pinch in the first two.
+        let mut open = unit_cube();
+        let removed = open.triangles.pop().expect("a cube has triangles");
+        let mut flipped = unit_cube();
+        flipped.triangles[0].swap(0, 1);
+        for (mesh, v) in [(&open, removed[0]), (&flipped, cube.triangles[0][0])] {
+            assert!(!is_one_closed_fan(mesh, v, &around(mesh, v), &mut link));
+            assert!(non_manifold_vertices(mesh).is_empty());
+        }
+        let mut pinched = unit_cube();
+        let other = cuboid(DVec3::ONE, DVec3::splat(2.0));
+        let offset = pinched.positions.len() as u32;
+        pinched.append(&other);
+        for t in pinched.triangles.iter_mut().skip(12) {
+            for v in t.iter_mut().filter(|v| **v == offset) {
+                *v = 7;
+            }
+        }
+        assert!(!is_one_closed_fan(
+            &pinched,
+            7,
+            &around(&pinched, 7),
+            &mut link
+        ));
     }
 
     #[test]
