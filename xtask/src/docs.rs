@@ -157,8 +157,10 @@ fn named_meshes(result: &Reconstruction) -> Vec<NamedMesh> {
 mod tests {
     use super::*;
 
+    /// Also the committed pictures are what the generator makes now (what `cargo xtask docs
+    /// --check` says), so that a change to the pipeline cannot leave the README's pictures stale.
     #[test]
-    fn generation_is_deterministic() {
+    fn generation_is_deterministic_and_the_committed_pictures_are_current() {
         let root = crate::repo_root();
         let (a, b) = (generate(&root), generate(&root));
         let (a, b) = (
@@ -172,6 +174,12 @@ mod tests {
             assert!(
                 a.bytes == b.bytes,
                 "{} differs between runs",
+                a.path.display()
+            );
+            let committed = std::fs::read(root.join(&a.path)).unwrap_or_default();
+            assert!(
+                committed == a.bytes,
+                "{} is stale: run `cargo xtask docs`",
                 a.path.display()
             );
         }

@@ -405,3 +405,59 @@ fn every_subcommand_help_has_an_example() {
         );
     }
 }
+
+/// The README quotes `strata build` and `strata render` on the y-branch; those lines (but for
+/// the seconds they took) must be what the commands print now.
+#[test]
+fn the_readme_quotes_the_current_output() {
+    let readme = fs::read_to_string(repo().join("README.md")).expect("README.md");
+    // "... 0.01 s" → "... N s": times differ from run to run.
+    let without_seconds =
+        |line: &str| match line.strip_suffix(" s").and_then(|l| l.rsplit_once(' ')) {
+            Some((head, seconds)) if seconds.parse::<f64>().is_ok() => format!("{head} N s"),
+            _ => line.to_owned(),
+        };
+    let quoted: Vec<String> = readme
+        .lines()
+        .map(|l| without_seconds(l.trim_end()))
+        .collect();
+    let dir = scratch(SUITE, "readme");
+    let build = strata(
+        &[
+            "build",
+            &fixture("y-branch.json"),
+            "-o",
+            "y-branch.glb",
+            "--report",
+            "y-branch-report.json",
+        ],
+        &dir,
+    );
+    assert_eq!(build.status.code(), Some(0), "{}", text(&build.stderr));
+    let render = strata(
+        &[
+            "render",
+            "y-branch.glb",
+            "-o",
+            "y-branch.png",
+            "--colour",
+            "class",
+            "--histogram",
+            "y-branch-dihedral.svg",
+        ],
+        &dir,
+    );
+    assert_eq!(render.status.code(), Some(0), "{}", text(&render.stderr));
+    let printed = text(&build.stdout) + &text(&render.stdout);
+    let lines: Vec<&str> = printed
+        .lines()
+        .filter(|l| l.starts_with("  y-branch:") || l.starts_with("wrote y-branch"))
+        .collect();
+    assert_eq!(lines.len(), 4, "{printed}");
+    for line in lines {
+        assert!(
+            quoted.contains(&without_seconds(line)),
+            "README.md does not quote this output line: {line:?}"
+        );
+    }
+}
