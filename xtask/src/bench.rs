@@ -10,9 +10,10 @@
 //! `R` runs of `strata::reconstruct`; the stage times are those of the best run. Peak memory is
 //! the peak of live heap bytes above what was live before the run, in one more run of its own
 //! counted by the global allocator of `heap.rs` (counting is off in the timed runs, where it
-//! would slow allocation down); it includes the output mesh and report. `bare CDTs` is the floor: the best of `R`
-//! runs of spade's `bulk_load_cdt` alone on every region the pipeline triangulates
-//! (`strata_tests::floor`), on as many threads; `× CDTs` is the pipeline's wall time over it.
+//! would slow allocation down); it includes the output mesh and report. `bare CDTs` is the
+//! floor: the best of `R` runs of spade's `bulk_load_cdt` alone on every region the pipeline
+//! triangulates (`strata_tests::floor`), on as many threads; `× CDTs` is the pipeline's wall
+//! time over it.
 //! The growth exponent `log(t₂/t₁) / log(n₂/n₁)` compares a row with the row of the next
 //! smaller size of the same shape: 1 is linear.
 
@@ -134,12 +135,13 @@ fn measure(shape: Shape, stack: &ContourStack, args: &Args) -> Result<Row, Strin
     };
     let vertices = stack.vertex_count();
     let slices = stack.objects.iter().map(|o| o.slices.len()).sum();
+    let run_failed = |e: strata::ReconstructError| format!("{} {vertices}: {e}", shape.name());
     let mut best: Option<Row> = None;
     for _ in 0..args.repeat {
         let start = Instant::now();
         let result = reconstruct(stack, &options);
         let wall = start.elapsed().as_secs_f64();
-        let result = result.map_err(|e| format!("{} {vertices}: {e}", shape.name()))?;
+        let result = result.map_err(run_failed)?;
         let mut times = StageTimes::default();
         let mut triangles = 0;
         for object in &result.objects {
@@ -163,7 +165,7 @@ fn measure(shape: Shape, stack: &ContourStack, args: &Args) -> Result<Row, Strin
     let mut best = best.ok_or_else(|| "no run".to_owned())?;
     // The peak in a run of its own: counting slows allocation down, so the timed runs do not.
     let (result, peak) = HEAP.peak_of(|| reconstruct(stack, &options).map(drop));
-    result.map_err(|e| format!("{} {vertices}: {e}", shape.name()))?;
+    result.map_err(run_failed)?;
     best.peak = peak;
     best.bare_cdts = measure_bare_cdts(stack, &options, args)?;
     Ok(best)

@@ -269,7 +269,8 @@ fn solid_problems(mesh: &MeshReport) -> Vec<String> {
     problems
 }
 
-/// One line per object for people.
+/// One line per object for people. Called after [`write_outputs`], which refuses any mesh that
+/// is not a valid solid, so every object printed is watertight.
 pub fn print_summary(
     out: &mut impl Write,
     result: &Reconstruction,
@@ -284,11 +285,6 @@ pub fn print_summary(
 
 fn object_line(object: &ObjectReconstruction, unit: &str) -> String {
     let r = &object.report;
-    let watertight = if r.mesh.watertight && r.mesh.non_manifold_vertices == 0 {
-        "watertight"
-    } else {
-        "NOT watertight"
-    };
     let bound = match r.alpha_over_8 {
         // α is set by the input (two nearly touching contours make a thin CDT triangle), so it
         // can be tiny; keep its digits visible.
@@ -297,7 +293,7 @@ fn object_line(object: &ObjectReconstruction, unit: &str) -> String {
         None => String::new(),
     };
     format!(
-        "  {}: {} triangles, {watertight}, volume {:.6}{unit}, min dihedral {:.2}°{bound}, {:.2} s",
+        "  {}: {} triangles, watertight, volume {:.6}{unit}, min dihedral {:.2}°{bound}, {:.2} s",
         object.name,
         r.mesh.triangles,
         r.mesh.volume,
