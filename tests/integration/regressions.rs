@@ -178,6 +178,14 @@ fn vertex_on_edge_midpoint_at_1e6_offset_leaves_no_room_for_a_steiner_point() {
     assert_passes("vertex-on-edge-midpoint-at-1e6-offset-leaves-no-room-for-a-steiner-point.json");
 }
 
+/// Fixed (torture seed 3011244): at a 10^7 offset a Steiner point 5e-11 from a wall's rung
+/// rounded onto the rung's vertical and flattened a wall triangle (an ulp there is 1.9e-9); a
+/// point that is no grid point now tries the other double around its exact translation.
+#[test]
+fn steiner_point_an_ulp_from_a_wall_collapses_onto_it_at_1e7() {
+    assert_passes("steiner-point-an-ulp-from-a-wall-collapses-onto-it-at-1e7.json");
+}
+
 /// Fixed (torture seed 3012160): spade's cap refinement placed a Steiner point outside a
 /// self-crossing contour's region and kept the faces beyond its edge; a refined cap whose
 /// boundary is not the region's, edge for edge, is now triangulated plainly.

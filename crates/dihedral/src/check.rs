@@ -3,6 +3,8 @@
 
 use std::collections::HashMap;
 
+use rayon::prelude::*;
+
 use strata_core::checks::collinear3;
 use strata_core::{DVec2, DVec3, TriMesh, orient2d};
 
@@ -125,42 +127,71 @@ pub fn check_moves(before: &[DVec3], after: &TriMesh, moved: &[u32]) -> MoveChec
         in_examined[t as usize] = true;
     }
     let grid = SpatialGrid::build(after, GridSizing::default());
-    let mut near = Vec::new();
-    for &t in &examined {
+    // Each examined triangle is judged independently of the others, so they are judged in
+    // parallel; the chunks' findings are concatenated in chunk order, which keeps `flipped`
+    // ascending and the result the same for any thread count.
+    let judge = |t: u32, near: &mut Vec<u32>, found: &mut Findings| {
         let was = corners_before(t);
         let now = after.corners(t as usize);
         if flipped(was, now) {
-            check.flipped.push(t);
-            continue;
+            found.flipped.push(t);
+            return;
         }
         let bbox = bounding_box(&now);
-        grid.near(bbox, &mut near);
-        for &u in &near {
+        grid.near(bbox, near);
+        for &u in near.iter() {
             // A pair of examined triangles is tested once, from its smaller index.
             if u == t || (in_examined[u as usize] && u < t) {
                 continue;
             }
             let u_now = after.corners(u as usize);
+            if !boxes_overlap(bbox, bounding_box(&u_now)) {
+                continue;
+            }
             if collinear3(u_now[0], u_now[1], u_now[2]) {
                 // Flat after: flagged as flipped when it moved, flat already before when not.
                 continue;
             }
-            if boxes_overlap(bbox, bounding_box(&u_now))
-                && triangles_conflict(&triangle(t, now), &triangle(u, u_now))
-            {
+            if triangles_conflict(&triangle(t, now), &triangle(u, u_now)) {
                 let u_was = corners_before(u);
                 let flat_before =
                     collinear3(was[0], was[1], was[2]) || collinear3(u_was[0], u_was[1], u_was[2]);
                 if flat_before || !triangles_conflict(&triangle(t, was), &triangle(u, u_was)) {
-                    check.new_conflicts.push([t.min(u), t.max(u)]);
+                    found.new_conflicts.push([t.min(u), t.max(u)]);
                 }
             }
         }
+    };
+    let findings: Vec<Findings> = examined
+        .par_chunks(JUDGED_PER_TASK)
+        .map(|chunk| {
+            let mut near = Vec::new();
+            let mut found = Findings::default();
+            for &t in chunk {
+                judge(t, &mut near, &mut found);
+            }
+            found
+        })
+        .collect();
+    for found in findings {
+        check.flipped.extend(found.flipped);
+        check.new_conflicts.extend(found.new_conflicts);
     }
     check.new_conflicts.sort_unstable();
     check.new_conflicts.dedup();
     check
 }
+
+/// What one parallel task of [`check_moves`] found.
+#[derive(Default)]
+struct Findings {
+    flipped: Vec<u32>,
+    new_conflicts: Vec<[u32; 2]>,
+}
+
+/// Triangles one parallel task of [`check_moves`] judges: enough to outweigh a task's cost,
+/// few enough to balance two to eight threads on meshes of 10⁴ triangles and more.
+const JUDGED_PER_TASK: usize = 2048;
 
 /// True when a triangle with corners `was` before a move and `now` after it is turned over or
 /// flat: in the coordinate plane onto which `was` projects with the largest area (the first of
@@ -298,5 +329,34 @@ mod tests {
         let check = check_moves(&before.positions, &after, &[corner]);
         assert!(check.is_clean(), "{check:?}");
         assert!(check.triangles_checked > 0);
+    }
+
+    #[test]
+    fn the_verdict_is_the_same_for_any_thread_count() {
+        // A large torus (several parallel tasks) with many vertices pushed inward far enough
+        // that some triangles flip and some pairs start to meet.
+        let before = torus(3.0, 1.0, 160, 80);
+        let mut after = before.clone();
+        let moved: Vec<u32> = (0..after.positions.len() as u32).step_by(7).collect();
+        for &v in &moved {
+            let p = after.positions[v as usize];
+            let radial = DVec3::new(p.x, p.y, 0.0).normalize();
+            after.positions[v as usize] = p - radial * 1.2;
+        }
+        let in_pool = |threads: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| check_moves(&before.positions, &after, &moved))
+        };
+        let one = in_pool(1);
+        assert!(one.triangles_checked > 4 * JUDGED_PER_TASK);
+        assert!(
+            !one.flipped.is_empty() && !one.new_conflicts.is_empty(),
+            "{one:?}"
+        );
+        assert!(one.flipped.windows(2).all(|w| w[0] < w[1]));
+        assert_eq!(in_pool(3), one);
     }
 }

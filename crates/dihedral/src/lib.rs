@@ -36,7 +36,9 @@
 //! falls. A move never makes a triangle meet another one, and no vertex lies in the region it
 //! sweeps, so a mesh free of self-intersections stays free of them and its solid changes only
 //! by the swept tetrahedra. By default contour edges are locked ([`OptimiseOptions::lock_contours`]).
-//! Single-threaded and deterministic: the same mesh in gives the same mesh out.
+//! The optimiser is single-threaded and deterministic: the same mesh in gives the same mesh out.
+//! [`check_moves`] judges its triangles in parallel (rayon) and gives the same verdict for any
+//! thread count.
 //!
 //! docs/QUALITY.md (section "Dihedral optimiser") records the decisions and the measurements.
 //!

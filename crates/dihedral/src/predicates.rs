@@ -16,6 +16,15 @@ use strata_core::{DVec2, DVec3, orient2d};
 /// `a, b, c` the point `d` lies on (`Equal` when the four points are coplanar). Only the sign is
 /// meaningful, and it is exact.
 pub fn orient3d(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> Ordering {
+    // Four points with one equal coordinate lie in one axis-aligned plane: coplanar, exactly.
+    // (Flat caps and the flat parts of a layer give many such quadruples; for them the
+    // determinant below is exactly zero and the adaptive stages would run in full to say so.)
+    if (a.z == b.z && a.z == c.z && a.z == d.z)
+        || (a.x == b.x && a.x == c.x && a.x == d.x)
+        || (a.y == b.y && a.y == c.y && a.y == d.y)
+    {
+        return Ordering::Equal;
+    }
     let coord = |p: DVec3| robust::Coord3D {
         x: p.x,
         y: p.y,
@@ -103,6 +112,11 @@ pub(crate) fn triangle_contains_2d(t: [DVec2; 3], p: DVec2) -> bool {
 /// The closed segment `p q` and the closed, non-degenerate triangle `t` share a point.
 pub fn segment_meets_triangle(p: DVec3, q: DVec3, t: [DVec3; 3]) -> bool {
     let [a, b, c] = t;
+    // Disjoint bounding boxes cannot share a point (comparisons of input coordinates: exact).
+    let (lo, hi) = (a.min(b).min(c), a.max(b).max(c));
+    if p.max(q).cmplt(lo).any() || p.min(q).cmpgt(hi).any() {
+        return false;
+    }
     let sp = orient3d(a, b, c, p);
     let sq = orient3d(a, b, c, q);
     if sp == sq && sp != Ordering::Equal {

@@ -189,12 +189,20 @@ impl Frame {
             mut report,
         } = self.restore(object, mesh);
         let mut check = strata_dihedral::check_moves(&before, mesh, &moved);
+        // Copies at one position stay together: every decision below is per position before.
+        let key = |p: DVec3| [p.x, p.y, p.z].map(|c| (c + 0.0).to_bits());
+        // Which of the two doubles around its exact translation each coordinate of a point
+        // that is not a grid point takes (bit 0: x, bit 1: y; 0 is the rounded translation).
+        let mut rounding: HashMap<[u64; 3], u8> = HashMap::new();
         let mut rounds = 0;
         while !check.is_clean() && rounds < MAX_KEEP_ROUNDS {
             // Where the surface folds more tightly than the moves (Steiner points a fraction
             // of a grid step from a contour vertex), the moves that broke it are taken back:
             // those vertices keep their grid point, translated back exactly, and the report
-            // counts them.
+            // counts them. A point that is no grid point cannot be translated back exactly
+            // (far from the origin, a Steiner point a fraction of an ulp from a wall collapses
+            // onto it when rounded): it tries the other double around its exact translation,
+            // coordinate by coordinate, round after round.
             let mut back: Vec<u32> = check
                 .flipped
                 .iter()
@@ -204,25 +212,49 @@ impl Frame {
                 .collect();
             back.sort_unstable();
             back.dedup();
-            // Copies at one grid point stay together.
-            let key = |p: DVec3| [p.x, p.y, p.z].map(|c| (c + 0.0).to_bits());
-            let keys: std::collections::HashSet<[u64; 3]> =
-                back.iter().map(|&v| key(before[v as usize])).collect();
-            moved.retain(|&v| {
-                if !keys.contains(&key(before[v as usize])) {
-                    return true;
-                }
+            let mut keys: HashMap<[u64; 3], bool> = HashMap::new();
+            for &v in &back {
                 let p = before[v as usize];
+                let translated = mesh.positions[v as usize]
+                    == DVec3::new(p.x + self.origin.x, p.y + self.origin.y, p.z);
+                // Already at its rounded translation: only another rounding is left to try.
+                let retry = translated || rounding.contains_key(&key(p));
+                *keys.entry(key(p)).or_default() |= retry;
+            }
+            for (k, &retry) in &keys {
+                if retry {
+                    let choice = rounding.entry(*k).or_default();
+                    *choice = (*choice + 1) % 4;
+                }
+            }
+            let mut still_moved = Vec::with_capacity(moved.len());
+            for &v in &moved {
+                let p = before[v as usize];
+                let Some(&retry) = keys.get(&key(p)) else {
+                    still_moved.push(v);
+                    continue;
+                };
+                let choice = if retry { rounding[&key(p)] } else { 0 };
                 let (x, ex) = two_sum(p.x, self.origin.x);
                 let (y, ey) = two_sum(p.y, self.origin.y);
-                mesh.positions[v as usize] = DVec3::new(x, y, p.z);
-                if is_input[v as usize] {
+                let chosen_x = if choice & 1 != 0 { toward(x, ex) } else { x };
+                let chosen_y = if choice & 2 != 0 { toward(y, ey) } else { y };
+                mesh.positions[v as usize] = DVec3::new(chosen_x, chosen_y, p.z);
+                if is_input[v as usize] && !retry {
                     report.kept_on_grid += 1;
                 }
-                move_length[v as usize] = DVec2::new(ex, ey).length();
                 // Exact for a grid point; a Steiner point rounded by the translation stays moved.
-                ex != 0.0 || ey != 0.0
-            });
+                if ex != 0.0 || ey != 0.0 {
+                    // The chosen double differs from the rounded one by an ulp or not at all
+                    // (exact), and the rounded one from the exact translation by the error.
+                    let off = DVec2::new((chosen_x - x) - ex, (chosen_y - y) - ey);
+                    move_length[v as usize] = off.length();
+                    still_moved.push(v);
+                } else {
+                    move_length[v as usize] = 0.0;
+                }
+            }
+            moved = still_moved;
             check = strata_dihedral::check_moves(&before, mesh, &moved);
             rounds += 1;
         }
@@ -250,8 +282,9 @@ impl Frame {
 }
 
 /// How many times [`Frame::restore_and_check`] takes back the moves that broke the surface
-/// before giving up (each round takes back every move near a problem; one round has sufficed
-/// in every case seen).
+/// before giving up (each round takes back every move near a problem and gives each point that
+/// is no grid point near one its next rounding; one round has sufficed for grid points in
+/// every case seen, and a point's four roundings take four).
 const MAX_KEEP_ROUNDS: usize = 8;
 
 /// What [`Frame::restore`] did.
@@ -274,6 +307,18 @@ fn two_sum(a: f64, b: f64) -> (f64, f64) {
     let b_virtual = sum - a;
     let a_virtual = sum - b_virtual;
     (sum, (a - a_virtual) + (b - b_virtual))
+}
+
+/// The double next to `x` on the side of `x + error` (`x` itself when `error` is 0): the other
+/// candidate for a rounded sum whose exact remainder is `error`.
+fn toward(x: f64, error: f64) -> f64 {
+    if error > 0.0 {
+        x.next_up()
+    } else if error < 0.0 {
+        x.next_down()
+    } else {
+        x
+    }
 }
 
 /// The larger side of the object's bounding box (0 for an object without points).

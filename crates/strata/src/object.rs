@@ -206,10 +206,15 @@ pub(crate) fn reconstruct_object(
     };
 
     let started = Instant::now();
-    let (check, shape) = check_in_parallel(&mesh, reusable, &slices);
-    let (coordinates, frame_positions) = frame
-        .restore_and_check(input, &mut mesh)
-        .map_err(|e| (Place::Object, e))?;
+    // The checks read the mesh in the frame, the restore writes input coordinates into a copy:
+    // independent, so they run side by side.
+    let mut restored = mesh.clone();
+    let ((check, shape), restore) = rayon::join(
+        || check_in_parallel(&mesh, reusable, &slices),
+        || frame.restore_and_check(input, &mut restored),
+    );
+    let (coordinates, frame_positions) = restore.map_err(|e| (Place::Object, e))?;
+    let mesh = restored;
     times.check = started.elapsed().as_secs_f64();
 
     let repairs = slices
