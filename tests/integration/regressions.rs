@@ -186,6 +186,13 @@ fn steiner_point_an_ulp_from_a_wall_collapses_onto_it_at_1e7() {
     assert_passes("steiner-point-an-ulp-from-a-wall-collapses-onto-it-at-1e7.json");
 }
 
+/// Fixed (torture seed 3061265): split points travelled up and down four slices for 10 rounds
+/// before the layers agreed; the default limit was 8 rounds and is now 16.
+#[test]
+fn split_points_travel_up_and_down_the_stack_for_ten_rounds() {
+    assert_passes("split-points-travel-up-and-down-the-stack-for-ten-rounds.json");
+}
+
 /// Fixed (torture seed 3012160): spade's cap refinement placed a Steiner point outside a
 /// self-crossing contour's region and kept the faces beyond its edge; a refined cap whose
 /// boundary is not the region's, edge for edge, is now triangulated plainly.

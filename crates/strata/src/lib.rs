@@ -91,7 +91,8 @@ pub struct Options {
     pub cap_refinement: strata_stcc::CapRefinement,
     /// How many times the layers may be re-overlaid so that neighbouring layers split shared
     /// contour edges at the same points. Two rounds suffice unless snapped junctions create new
-    /// crossings (inputs with features below the grid resolution).
+    /// crossings (inputs with features below the grid resolution); then a split can travel up
+    /// and down the stack for a while (a torture stack of four slices took 10 rounds).
     pub max_split_rounds: usize,
     /// Keep the normalised slices and final split points in the result (for invariant checks).
     pub keep_diagnostics: bool,
@@ -128,7 +129,7 @@ impl Default for Options {
             connections: Vec::new(),
             stcc: Default::default(),
             cap_refinement: Default::default(),
-            max_split_rounds: 8,
+            max_split_rounds: 16,
             keep_diagnostics: false,
         }
     }
