@@ -202,11 +202,12 @@ fn aligned_layer_roof_leaves_part_of_its_shadow_uncovered() {
     assert_passes("aligned-layer-roof-leaves-part-of-its-shadow-uncovered.json");
 }
 
-// Open, found by `cargo xtask torture --cases 100000 --seed 3000000` (seed 3019277); its
-// minimal stack sits in `fixtures/regressions/open/`, which the fixed-regressions test does not
-// read.
+/// Fixed in the checker (torture seeds 3019277, 3041619, 3052596, 3063391):
+/// two contours touching at a corner in both slices keep one mesh vertex each there, and the
+/// aligned frame held one ring's upper vertex on the lower corner and left the other's where
+/// the shift puts it. The checker took every copy at a held position as held; it now tells the
+/// copies apart by their contour edges, and the roof tiles the regions exactly.
 #[test]
-#[ignore = "issue: an aligned layer of two contours touching at a corner in both slices: its roof's shadows miss the regions by 1e-5 of the slice (passes without alignment; without lens zippers it self-intersects)"]
-fn aligned_parts_touching_at_a_corner_cross() {
-    assert_passes("open/aligned-parts-touching-at-a-corner-cross.json");
+fn aligned_frame_holds_one_of_two_touching_vertices() {
+    assert_passes("aligned-frame-holds-one-of-two-touching-vertices.json");
 }

@@ -347,16 +347,18 @@ pub fn check_object_with(
     let mesh = &framed;
     contour_fidelity(mesh, &diag.slices, &diag.splits, &mut v);
     if options.shadow_tiling {
+        let copies = Copies::new(mesh);
         for k in 0..diag.slices.len().saturating_sub(1) {
             let parts = &diag.layers[k];
             let hulls: Vec<(Vec<DVec2>, DVec2)> =
                 parts.iter().map(|p| (part_hull(p), p.shift)).collect();
             for (index, part) in parts.iter().enumerate() {
                 let (lower, upper) = part_slices(part, [&diag.slices[k], &diag.slices[k + 1]]);
+                let held = copies.held(part, &diag.slices[k + 1], &diag.splits[k + 1]);
                 shadow_tiling(
                     mesh,
                     [&lower, &upper],
-                    part,
+                    (part, &held),
                     (&hulls, index),
                     (k, diag.grid.step),
                     &mut v,
@@ -733,6 +735,128 @@ fn outside_hull(hull: &[DVec2], p: DVec2) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
+/// The mesh's vertex copies by position and its edges, to tell apart the copies of the vertices
+/// of several rings that touch at one point.
+struct Copies {
+    at: HashMap<(u64, u64, u64), Vec<u32>>,
+    edges: HashSet<[u32; 2]>,
+}
+
+impl Copies {
+    fn new(mesh: &TriMesh) -> Self {
+        let mut at: HashMap<(u64, u64, u64), Vec<u32>> = HashMap::new();
+        for (i, p) in mesh.positions.iter().enumerate() {
+            at.entry(key(p.truncate(), p.z)).or_default().push(i as u32);
+        }
+        let edges = checks::edge_uses(mesh)
+            .into_iter()
+            .map(|e| e.edge)
+            .collect();
+        Copies { at, edges }
+    }
+
+    fn copies(&self, p: DVec2, z: f64) -> &[u32] {
+        self.at.get(&key(p, z)).map_or(&[][..], Vec::as_slice)
+    }
+
+    /// The mesh vertices (by index) of the upper slice's vertices that the aligned `part` holds
+    /// on a lower vertex, with where it holds them. The pipeline keeps one copy per ring where
+    /// rings touch, and the aligned frame may hold one ring's vertex there and not another's:
+    /// then a copy is the vertex of the ring whose contour pieces at that vertex are its mesh
+    /// edges (contour fidelity checks that they are), by identity, not by position. A copy
+    /// whose edges do not tell (the rings' pieces there coincide too) is taken as held when
+    /// one of the vertices there is.
+    fn held(
+        &self,
+        part: &LayerOverlay,
+        upper: &NormalisedSlice,
+        splits: &[SplitPoint],
+    ) -> HashMap<u32, DVec2> {
+        let mut out = HashMap::new();
+        if part.moved_upper.is_empty() {
+            return out;
+        }
+        let z = upper.z;
+        // The points next to vertex v of ring r along its contour (split points included).
+        let neighbours = |r: u32, v: u32| -> [DVec2; 2] {
+            let ring = &upper.rings[r as usize];
+            let n = ring.len() as u32;
+            let p = ring[v as usize];
+            let prev_segment = (v + n - 1) % n;
+            let on = |segment: u32| {
+                splits
+                    .iter()
+                    .filter(move |s| s.segment.ring == r && s.segment.segment == segment)
+                    .map(|s| s.position)
+            };
+            let nearest = |points: Vec<DVec2>, fallback: DVec2| {
+                points
+                    .into_iter()
+                    .min_by(|a, b| {
+                        (*a - p)
+                            .length_squared()
+                            .total_cmp(&(*b - p).length_squared())
+                    })
+                    .unwrap_or(fallback)
+            };
+            [
+                nearest(on(prev_segment).collect(), ring[prev_segment as usize]),
+                nearest(on(v).collect(), ring[((v + 1) % n) as usize]),
+            ]
+        };
+        let moved: HashMap<(u32, u32), DVec2> = part
+            .moved_upper
+            .iter()
+            .map(|m| ((m.ring, m.vertex), m.held_at))
+            .collect();
+        for m in &part.moved_upper {
+            // Every ring vertex of the upper slice at this position, with where it is held.
+            let here: Vec<((u32, u32), Option<DVec2>)> = upper
+                .rings
+                .iter()
+                .enumerate()
+                .flat_map(|(r, ring)| {
+                    ring.iter()
+                        .enumerate()
+                        .filter(|(_, q)| **q == m.position)
+                        .map(move |(v, _)| (r as u32, v as u32))
+                })
+                .map(|rv| (rv, moved.get(&rv).copied()))
+                .collect();
+            for &c in self.copies(m.position, z) {
+                if out.contains_key(&c) {
+                    continue;
+                }
+                if here.iter().all(|(_, h)| *h == Some(m.held_at)) {
+                    out.insert(c, m.held_at);
+                    continue;
+                }
+                let joined = |q: DVec2| {
+                    self.copies(q, z)
+                        .iter()
+                        .any(|&d| self.edges.contains(&[c.min(d), c.max(d)]))
+                };
+                let mine: Vec<Option<DVec2>> = here
+                    .iter()
+                    .filter(|((r, v), _)| neighbours(*r, *v).into_iter().all(joined))
+                    .map(|(_, h)| *h)
+                    .collect();
+                match mine.first() {
+                    Some(&first) if mine.iter().all(|h| *h == first) => {
+                        if let Some(at) = first {
+                            out.insert(c, at);
+                        }
+                    }
+                    _ => {
+                        out.insert(c, m.held_at);
+                    }
+                }
+            }
+        }
+        out
+    }
+}
+
 /// The shadows of the roof triangles of one part of a layer tile `lower \ upper` (facing up)
 /// and `upper \ lower` (facing down), by area against geo's boolean operations, in the part's
 /// aligned frame: every triangle is moved back by the shift times its corners' relative heights.
@@ -742,7 +866,7 @@ fn outside_hull(hull: &[DVec2], p: DVec2) -> f64 {
 fn shadow_tiling(
     mesh: &TriMesh,
     [lower, upper]: [&NormalisedSlice; 2],
-    layer: &LayerOverlay,
+    (layer, held): (&LayerOverlay, &HashMap<u32, DVec2>),
     (hulls, this): (&[(Vec<DVec2>, DVec2)], usize),
     (k, grid_step): (usize, f64),
     v: &mut Report,
@@ -752,22 +876,10 @@ fn shadow_tiling(
     // this says whether it lies flat in a slice plane facing the wrong way for this layer.
     let (mut skipped_lower, mut skipped_upper) = (0.0, 0.0);
     let dz = upper.z - lower.z;
-    let held: HashMap<(u64, u64), DVec2> = layer
-        .moved_upper
-        .iter()
-        .map(|m| {
-            (
-                (
-                    (m.position.x + 0.0).to_bits(),
-                    (m.position.y + 0.0).to_bits(),
-                ),
-                m.held_at,
-            )
-        })
-        .collect();
-    let aligned = |p: strata::core::DVec3| {
+    let aligned = |i: u32| {
+        let p = mesh.positions[i as usize];
         if p.z == upper.z
-            && let Some(&at) = held.get(&((p.x + 0.0).to_bits(), (p.y + 0.0).to_bits()))
+            && let Some(&at) = held.get(&i)
         {
             return at;
         }
@@ -775,6 +887,7 @@ fn shadow_tiling(
     };
     for t in 0..mesh.triangle_count() {
         let [a, b, c] = mesh.corners(t);
+        let [ia, ib, ic] = mesh.triangles[t];
         let within = |z: f64| z >= lower.z && z <= upper.z;
         if !(within(a.z) && within(b.z) && within(c.z)) {
             continue;
@@ -795,7 +908,7 @@ fn shadow_tiling(
                 continue;
             }
         }
-        let (a2, b2, c2) = (aligned(a), aligned(b), aligned(c));
+        let (a2, b2, c2) = (aligned(ia), aligned(ib), aligned(ic));
         let area = (b2 - a2).perp_dot(c2 - a2) / 2.0;
         // A triangle lying in a slice plane is a flat roof of this layer when it faces the way
         // this layer's roofs do there: up in the lower plane (a falling region bounded by the
