@@ -211,3 +211,20 @@ fn aligned_layer_roof_leaves_part_of_its_shadow_uncovered() {
 fn aligned_frame_holds_one_of_two_touching_vertices() {
     assert_passes("aligned-frame-holds-one-of-two-touching-vertices.json");
 }
+
+/// Fixed (torture seed 3062123): two squares touching at a corner in both slices; the aligned
+/// frame held one ring's upper vertex at the corner on the lower corner and left the other's
+/// where the shift puts it, so the corner became two points and the roofs self-intersected.
+/// Upper vertices at one position now move together or not at all.
+#[test]
+fn aligned_frame_splits_the_corner_two_contours_touch_at() {
+    assert_passes("aligned-frame-splits-the-corner-two-contours-touch-at.json");
+}
+
+/// Fixed (torture seed 3056917): the same within one ring that touches itself at a vertex:
+/// one of its two vertices there was held on a lower vertex, the other not, and the roof missed
+/// its shadow.
+#[test]
+fn aligned_frame_splits_the_point_a_contour_touches_itself_at() {
+    assert_passes("aligned-frame-splits-the-point-a-contour-touches-itself-at.json");
+}

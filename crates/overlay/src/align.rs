@@ -752,9 +752,11 @@ const SNAP_STEPS: f64 = 2.0;
 /// vertex of `lower` onto that vertex, `reach` being [`SNAP_STEPS`] grid steps or
 /// `fraction` of the shortest of the two vertices' edges, whichever is larger. So contours the
 /// shift brought within rounding of each other share their points exactly (walls) instead of
-/// bounding slivers that no triangulation fills well. A lower vertex takes at most one upper
-/// vertex, a move that would make two consecutive vertices of a ring equal is not made, and the
-/// vertices in `keep` stay. Returns the moved vertices as (ring, vertex) of `upper`, sorted.
+/// bounding slivers that no triangulation fills well. Upper vertices at one position move
+/// together or not at all (the point where contours touch stays one point), a lower vertex
+/// takes at most one upper point, a move that would make two consecutive vertices of a ring
+/// equal is not made, and the vertices in `keep` stay (with every vertex at their position).
+/// Returns the moved vertices as (ring, vertex) of `upper`, sorted.
 fn snap_onto(
     upper: &mut NormalisedSlice,
     lower: &NormalisedSlice,
@@ -790,15 +792,35 @@ fn snap_onto(
     }
     let mut taken: std::collections::HashSet<(u64, u64)> = Default::default();
     let bits = |p: DVec2| ((p.x + 0.0).to_bits(), (p.y + 0.0).to_bits());
+    // Upper vertices at one position (rings touching there, or a ring touching itself) are one
+    // point of the slice: they move together onto one lower vertex or stay together, so the
+    // aligned frame keeps them one point.
+    let mut at_position: std::collections::HashMap<(u64, u64), Vec<(usize, usize)>> =
+        Default::default();
+    for (r, ring) in upper.rings.iter().enumerate() {
+        for (i, &q) in ring.iter().enumerate() {
+            at_position.entry(bits(q)).or_default().push((r, i));
+        }
+    }
+    let original = upper.rings.clone();
+    let mut decided: std::collections::HashSet<(u64, u64)> = Default::default();
     let mut moved = Vec::new();
-    for (r, ring) in upper.rings.iter_mut().enumerate() {
-        let n = ring.len();
-        for i in 0..n {
-            if keep.contains(&(r as u32, i as u32)) {
+    for (r, ring) in original.iter().enumerate() {
+        for (i, &q) in ring.iter().enumerate() {
+            if !decided.insert(bits(q)) {
                 continue;
             }
-            let q = ring[i];
-            let own_edge = shortest_edge(ring, i);
+            let group = &at_position[&bits(q)];
+            if group
+                .iter()
+                .any(|&(gr, gi)| keep.contains(&(gr as u32, gi as u32)))
+            {
+                continue;
+            }
+            let own_edge = group
+                .iter()
+                .map(|&(gr, gi)| shortest_edge(&upper.rings[gr], gi))
+                .fold(f64::INFINITY, f64::min);
             let (cx, cy) = cell(q);
             let mut best: Option<DVec2> = None;
             for dx in -1..=1 {
@@ -819,15 +841,22 @@ fn snap_onto(
                 }
             }
             let Some(p) = best else { continue };
-            let (before, after) = (ring[(i + n - 1) % n], ring[(i + 1) % n]);
-            if p == before || p == after || taken.contains(&bits(p)) {
+            let next_to = |&(gr, gi): &(usize, usize)| {
+                let ring = &upper.rings[gr];
+                let n = ring.len();
+                p == ring[(gi + n - 1) % n] || p == ring[(gi + 1) % n]
+            };
+            if group.iter().any(next_to) || taken.contains(&bits(p)) {
                 continue;
             }
             taken.insert(bits(p));
-            ring[i] = p;
-            moved.push((r as u32, i as u32));
+            for &(gr, gi) in group {
+                upper.rings[gr][gi] = p;
+                moved.push((gr as u32, gi as u32));
+            }
         }
     }
+    moved.sort_unstable();
     moved
 }
 
