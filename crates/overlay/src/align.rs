@@ -805,55 +805,53 @@ fn snap_onto(
     let original = upper.rings.clone();
     let mut decided: std::collections::HashSet<(u64, u64)> = Default::default();
     let mut moved = Vec::new();
-    for (r, ring) in original.iter().enumerate() {
-        for (i, &q) in ring.iter().enumerate() {
-            if !decided.insert(bits(q)) {
-                continue;
-            }
-            let group = &at_position[&bits(q)];
-            if group
-                .iter()
-                .any(|&(gr, gi)| keep.contains(&(gr as u32, gi as u32)))
-            {
-                continue;
-            }
-            let own_edge = group
-                .iter()
-                .map(|&(gr, gi)| shortest_edge(&upper.rings[gr], gi))
-                .fold(f64::INFINITY, f64::min);
-            let (cx, cy) = cell(q);
-            let mut best: Option<DVec2> = None;
-            for dx in -1..=1 {
-                for dy in -1..=1 {
-                    for &(p, edge) in buckets.get(&(cx + dx, cy + dy)).into_iter().flatten() {
-                        let reach = (SNAP_STEPS * step).max(fraction * own_edge.min(edge));
-                        let d = (p - q).abs();
-                        if d.x <= reach && d.y <= reach && p != q {
-                            let closer = best.is_none_or(|b| {
-                                let (e, f) = ((p - q).length_squared(), (b - q).length_squared());
-                                e < f || (e == f && (p.x, p.y) < (b.x, b.y))
-                            });
-                            if closer {
-                                best = Some(p);
-                            }
+    for &q in original.iter().flatten() {
+        if !decided.insert(bits(q)) {
+            continue;
+        }
+        let group = &at_position[&bits(q)];
+        if group
+            .iter()
+            .any(|&(gr, gi)| keep.contains(&(gr as u32, gi as u32)))
+        {
+            continue;
+        }
+        let own_edge = group
+            .iter()
+            .map(|&(gr, gi)| shortest_edge(&upper.rings[gr], gi))
+            .fold(f64::INFINITY, f64::min);
+        let (cx, cy) = cell(q);
+        let mut best: Option<DVec2> = None;
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                for &(p, edge) in buckets.get(&(cx + dx, cy + dy)).into_iter().flatten() {
+                    let reach = (SNAP_STEPS * step).max(fraction * own_edge.min(edge));
+                    let d = (p - q).abs();
+                    if d.x <= reach && d.y <= reach && p != q {
+                        let closer = best.is_none_or(|b| {
+                            let (e, f) = ((p - q).length_squared(), (b - q).length_squared());
+                            e < f || (e == f && (p.x, p.y) < (b.x, b.y))
+                        });
+                        if closer {
+                            best = Some(p);
                         }
                     }
                 }
             }
-            let Some(p) = best else { continue };
-            let next_to = |&(gr, gi): &(usize, usize)| {
-                let ring = &upper.rings[gr];
-                let n = ring.len();
-                p == ring[(gi + n - 1) % n] || p == ring[(gi + 1) % n]
-            };
-            if group.iter().any(next_to) || taken.contains(&bits(p)) {
-                continue;
-            }
-            taken.insert(bits(p));
-            for &(gr, gi) in group {
-                upper.rings[gr][gi] = p;
-                moved.push((gr as u32, gi as u32));
-            }
+        }
+        let Some(p) = best else { continue };
+        let next_to = |&(gr, gi): &(usize, usize)| {
+            let ring = &upper.rings[gr];
+            let n = ring.len();
+            p == ring[(gi + n - 1) % n] || p == ring[(gi + 1) % n]
+        };
+        if group.iter().any(next_to) || taken.contains(&bits(p)) {
+            continue;
+        }
+        taken.insert(bits(p));
+        for &(gr, gi) in group {
+            upper.rings[gr][gi] = p;
+            moved.push((gr as u32, gi as u32));
         }
     }
     moved.sort_unstable();
