@@ -924,6 +924,37 @@ mod tests {
     }
 
     #[test]
+    fn coincident_upper_vertices_are_held_together() {
+        let slice = |rings: Vec<Vec<DVec2>>| NormalisedSlice {
+            z: 0.0,
+            rings,
+            repairs: Vec::new(),
+        };
+        // Two squares touching at a corner in each slice; only the corner is within reach.
+        let lower = slice(vec![
+            vec![p(0.0, 0.0), p(10.0, 0.0), p(10.0, 10.0), p(0.0, 10.0)],
+            vec![p(10.0, 10.0), p(20.0, 10.0), p(20.0, 20.0), p(10.0, 20.0)],
+        ]);
+        let corner = p(10.001, 10.001);
+        let mut upper = slice(vec![
+            vec![p(1.0, 1.0), p(10.001, 1.0), corner, p(1.0, 10.001)],
+            vec![corner, p(19.0, 10.001), p(19.0, 19.0), p(10.001, 19.0)],
+        ]);
+        let moved = snap_onto(&mut upper, &lower, 1e-4, 1e-3, &Default::default());
+        assert_eq!(moved, vec![(0, 2), (1, 0)]);
+        assert_eq!(upper.rings[0][2], p(10.0, 10.0));
+        assert_eq!(upper.rings[1][0], p(10.0, 10.0));
+        // A vertex kept where the shift puts it keeps every vertex at its position there.
+        let mut kept = slice(vec![
+            vec![p(1.0, 1.0), p(10.001, 1.0), corner, p(1.0, 10.001)],
+            vec![corner, p(19.0, 10.001), p(19.0, 19.0), p(10.001, 19.0)],
+        ]);
+        let keep = [(1, 0)].into_iter().collect();
+        assert!(snap_onto(&mut kept, &lower, 1e-4, 1e-3, &keep).is_empty());
+        assert_eq!(kept.rings[0][2], corner);
+    }
+
+    #[test]
     fn ring_containment_is_exact_on_the_boundary() {
         let ring = [p(0.0, 0.0), p(4.0, 0.0), p(4.0, 4.0), p(0.0, 4.0)];
         assert_eq!(ring_contains(&ring, p(1.0, 1.0)), Some(true));
