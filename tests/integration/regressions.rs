@@ -202,11 +202,12 @@ fn aligned_layer_roof_leaves_part_of_its_shadow_uncovered() {
     assert_passes("aligned-layer-roof-leaves-part-of-its-shadow-uncovered.json");
 }
 
-/// Fixed in the checker (torture seeds 3019277, 3041619, 3052596, 3063391):
-/// two contours touching at a corner in both slices keep one mesh vertex each there, and the
-/// aligned frame held one ring's upper vertex on the lower corner and left the other's where
-/// the shift puts it. The checker took every copy at a held position as held; it now tells the
-/// copies apart by their contour edges, and the roof tiles the regions exactly.
+/// Fixed (torture seeds 3019277, 3041619, 3052596, 3063391): two contours touching at a
+/// corner in both slices keep one mesh vertex each there, and the aligned frame held one ring's
+/// upper vertex on the lower corner and left the other's where the shift puts it. The roof
+/// tiled its shadow all the same, but the checker took every copy at a held position as held;
+/// it now tells the copies apart by their contour edges. (The aligned frame now holds both
+/// copies together, see below.)
 #[test]
 fn aligned_frame_holds_one_of_two_touching_vertices() {
     assert_passes("aligned-frame-holds-one-of-two-touching-vertices.json");
