@@ -217,11 +217,30 @@ fn aligned_layer_roof_leaves_part_of_its_shadow_uncovered() {
     assert_passes("aligned-layer-roof-leaves-part-of-its-shadow-uncovered.json");
 }
 
-// Open, found by `cargo xtask torture --cases 100000 --seed 3000000` (seed 3019277); its
-// minimal stack sits in `fixtures/regressions/open/`, which the fixed-regressions test does not
-// read.
+/// Fixed (torture seeds 3019277, 3041619, 3052596, 3063391): two contours touching at a
+/// corner in both slices keep one mesh vertex each there, and the aligned frame held one ring's
+/// upper vertex on the lower corner and left the other's where the shift puts it. The roof
+/// tiled its shadow all the same, but the checker took every copy at a held position as held;
+/// it now tells the copies apart by their contour edges. (The aligned frame now holds both
+/// copies together, see below.)
 #[test]
-#[ignore = "issue: an aligned layer of two contours touching at a corner in both slices: its roof's shadows miss the regions by 1e-5 of the slice (passes without alignment; without lens zippers it self-intersects)"]
-fn aligned_parts_touching_at_a_corner_cross() {
-    assert_passes("open/aligned-parts-touching-at-a-corner-cross.json");
+fn aligned_frame_holds_one_of_two_touching_vertices() {
+    assert_passes("aligned-frame-holds-one-of-two-touching-vertices.json");
+}
+
+/// Fixed (torture seed 3062123): two squares touching at a corner in both slices; the aligned
+/// frame held one ring's upper vertex at the corner on the lower corner and left the other's
+/// where the shift puts it, so the corner became two points and the roofs self-intersected.
+/// Upper vertices at one position now move together or not at all.
+#[test]
+fn aligned_frame_splits_the_corner_two_contours_touch_at() {
+    assert_passes("aligned-frame-splits-the-corner-two-contours-touch-at.json");
+}
+
+/// Fixed (torture seed 3056917): the same within one ring that touches itself at a vertex:
+/// one of its two vertices there was held on a lower vertex, the other not, and the roof missed
+/// its shadow.
+#[test]
+fn aligned_frame_splits_the_point_a_contour_touches_itself_at() {
+    assert_passes("aligned-frame-splits-the-point-a-contour-touches-itself-at.json");
 }
