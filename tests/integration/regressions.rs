@@ -156,6 +156,28 @@ fn sliver_tip_on_another_contour_snaps_into_a_self_touching_contour() {
     assert_passes("sliver-tip-on-another-contour-snaps-into-a-self-touching-contour.json");
 }
 
+/// Fixed: a sliver lying along an edge both slices share crosses it at a very small angle, so the
+/// shared edge (the upper slice's, a fraction of a grid step off the rounded crossings) crossed
+/// both of the sliver's pieces leaving a crossing about a hundred steps away, where they are less
+/// than a step apart. The layer now also routes the other slice through the ends of the segments
+/// a snapping conflict involves, not only through vertices near where the conflict was seen.
+#[test]
+fn sliver_along_a_shared_edge_crossed_at_a_shallow_angle_snaps_into_a_self_touching_contour() {
+    assert_passes(
+        "sliver-along-a-shared-edge-crossed-at-a-shallow-angle-snaps-into-a-self-touching-contour.json",
+    );
+}
+
+/// Fixed: the tip of an upper sliver lies a fiftieth of a grid step from a nearly collinear lower
+/// edge that ends at the sliver's other end, and the conflict was seen fifteen steps from the
+/// tip; routing through the ends of the involved segments routes that edge through the tip.
+#[test]
+fn sliver_tip_within_a_grid_step_of_a_nearly_collinear_edge_snaps_into_a_self_touching_contour() {
+    assert_passes(
+        "sliver-tip-within-a-grid-step-of-a-nearly-collinear-edge-snaps-into-a-self-touching-contour.json",
+    );
+}
+
 /// Fixed: split points are shared by segments two neighbouring slices have in common, so no
 /// rounding-wide sliver appears between identical slices.
 #[test]

@@ -48,18 +48,24 @@ pub fn overlay_layer(
             Prepared::new(Side::Lower, lower, &extras[LOWER], &map)?,
             Prepared::new(Side::Upper, upper, &extras[UPPER], &map)?,
         ];
-        let (slot, positions) = match attempt(&sides, &map) {
+        let conflict = match attempt(&sides, &map) {
             Ok(overlay) => return Ok(overlay),
             Err(Failure::Error(e)) => return Err(e),
-            Err(Failure::Conflict { slot, positions }) => (slot, positions),
+            Err(Failure::Conflict(conflict)) => conflict,
         };
         // Each retry reaches twice as far: i_overlay's snap radius grows with its iterations.
-        let added = route_through_vertices(&sides, &positions, 1 << attempts, &map);
-        attempts += 1;
-        if added.is_empty() || attempts > MAX_REROUTES {
+        // When nothing is within reach, the next reach is tried on the same conflict.
+        let added = loop {
+            let added = route_through_vertices(&sides, &conflict, 1 << attempts, &map);
+            attempts += 1;
+            if !added.is_empty() || attempts > MAX_REROUTES {
+                break added;
+            }
+        };
+        if added.is_empty() {
             return Err(OverlayError::SnapConflict {
-                side: SIDES[slot],
-                position: map.position(positions[0]),
+                side: SIDES[conflict.slot],
+                position: map.position(conflict.positions[0]),
             });
         }
         for (slot, split) in added {
@@ -74,11 +80,49 @@ const MAX_REROUTES: u32 = 4;
 /// Why an attempt failed.
 enum Failure {
     Error(OverlayError),
-    /// Snapping made the contour of `slot` touch itself near `positions` (never empty).
-    Conflict {
+    Conflict(Conflict),
+}
+
+/// Snapping made the contour of `slot` touch itself near `positions` (never empty).
+struct Conflict {
+    slot: usize,
+    positions: Vec<IPoint>,
+    /// Per slot, the normalised segments (flat indices) involved: the pieces of `slot`'s contour
+    /// that were brought together, and the other slice's segments cut at `positions`.
+    segments: [Vec<u32>; 2],
+}
+
+impl Conflict {
+    /// The conflict of `slot` at `positions` between its `segments`, with the segments of the
+    /// other slice that the overlay cut at one of `positions`.
+    fn new(
+        sides: &[Prepared; 2],
+        records: &Records,
         slot: usize,
         positions: Vec<IPoint>,
-    },
+        mut segments: Vec<u32>,
+    ) -> Self {
+        let other = 1 - slot;
+        let mut crossing: Vec<u32> = records
+            .splits
+            .iter()
+            .filter(|r| positions.contains(&r.p))
+            .filter_map(|r| r.prov.tag(other))
+            .map(|(t, _)| sides[other].subedges[t as usize].segment)
+            .collect();
+        for list in [&mut segments, &mut crossing] {
+            list.sort_unstable();
+            list.dedup();
+        }
+        let mut both = [Vec::new(), Vec::new()];
+        both[slot] = segments;
+        both[other] = crossing;
+        Conflict {
+            slot,
+            positions,
+            segments: both,
+        }
+    }
 }
 
 impl From<OverlayError> for Failure {
@@ -97,11 +141,17 @@ const CONFLICT_REACH: i128 = 8;
 /// two of a vertex of the other (typically the rounded crossing of two segments, and a segment of
 /// the other slice through the exact crossing), rounding its crossings can pull two pieces of the
 /// vertex's own contour onto one grid point. Routing the passing segment exactly through the
-/// vertex (an extra split, reported like any other) makes those crossings exact. Returns the new
-/// extra splits for vertices near `positions`, each as (slot, split).
+/// vertex (an extra split, reported like any other) makes those crossings exact.
+///
+/// The vertices considered are those near the conflict's positions and the ends (and extra
+/// splits) of the segments involved: where two pieces of a contour meet at a vertex at a very
+/// small angle (a sliver's tip, a shallow rounded crossing), a segment of the other slice passing
+/// within a grid step of that vertex crosses both pieces far from it — about a grid step divided
+/// by the angle — and that is where their rounded crossings coincide. Returns the new extra
+/// splits, each as (slot, split).
 fn route_through_vertices(
     sides: &[Prepared; 2],
-    positions: &[IPoint],
+    conflict: &Conflict,
     scale: i128,
     map: &GridMap,
 ) -> Vec<(usize, SplitPoint)> {
@@ -110,15 +160,31 @@ fn route_through_vertices(
         let (dx, dy) = (i128::from(p.x - q.x), i128::from(p.y - q.y));
         dx * dx + dy * dy <= reach * reach
     };
+    let positions = &conflict.positions;
     let mut added = Vec::new();
     for (slot, side) in sides.iter().enumerate() {
-        let vertices = side
+        let involved = &conflict.segments[slot];
+        let mut vertices: Vec<IPoint> = side
             .points
             .iter()
             .chain(side.extras.iter().map(|(_, p)| p))
-            .filter(|v| positions.iter().any(|c| near(**v, *c, conflict_reach)));
+            .filter(|v| positions.iter().any(|c| near(**v, *c, conflict_reach)))
+            .copied()
+            .collect();
+        for &s in involved {
+            vertices.push(side.points[s as usize]);
+            vertices.push(side.points[side.next(s) as usize]);
+            vertices.extend(
+                side.extras
+                    .iter()
+                    .filter(|(es, _)| *es == s)
+                    .map(|(_, p)| *p),
+            );
+        }
+        vertices.sort_unstable_by_key(|v| key(*v));
+        vertices.dedup();
         let other = &sides[1 - slot];
-        for &v in vertices {
+        for &v in &vertices {
             for e in &other.subedges {
                 // A vertex exactly on the segment already splits it at a crossing.
                 if let Some((_, off)) = near_segment(e.a, e.b, v, reroute_reach)
@@ -167,10 +233,15 @@ fn attempt(sides: &[Prepared; 2], map: &GridMap) -> Result<LayerOverlay, Failure
         for slot in [LOWER, UPPER] {
             if let (Some((t1, _)), Some((t2, _))) = (a.tag(slot), b.tag(slot)) {
                 // Two pieces of one contour coincide: somewhere on both subedges.
-                return Err(Failure::Conflict {
-                    slot,
-                    positions: common_points(&sides[slot], &records, slot, t1, t2),
-                });
+                let side = &sides[slot];
+                let segments = vec![
+                    side.subedges[t1 as usize].segment,
+                    side.subedges[t2 as usize].segment,
+                ];
+                let positions = common_points(side, &records, slot, t1, t2);
+                return Err(Failure::Conflict(Conflict::new(
+                    sides, &records, slot, positions, segments,
+                )));
             }
         }
     }
@@ -799,12 +870,14 @@ impl Table {
                     .collect();
                 segments.sort_unstable();
                 segments.dedup();
-                let mut inside = segments.into_iter();
-                let conflict = || Failure::Conflict {
-                    slot,
-                    positions: vec![point],
+                let vertex = side.vertex_at(k);
+                let conflict = || {
+                    let mut involved = segments.clone();
+                    involved.extend(vertex);
+                    Failure::Conflict(Conflict::new(sides, records, slot, vec![point], involved))
                 };
-                places[slot] = match (side.vertex_at(k), inside.next()) {
+                let mut inside = segments.iter().copied();
+                places[slot] = match (vertex, inside.next()) {
                     (Some(_), Some(_)) => return Err(conflict()),
                     (Some(flat), None) => Some(side.vertex_point(flat)),
                     (None, Some(s)) => {
