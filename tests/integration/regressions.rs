@@ -150,8 +150,11 @@ fn sliver_triangle_snaps_into_a_self_touching_contour() {
     assert_passes("sliver-triangle-snaps-into-a-self-touching-contour.json");
 }
 
+/// Fixed: the sliver lay along an edge of the other contour of its slice, leaving near-spikes
+/// whose two edges stay within two grid steps of each other for millions of steps from the tip,
+/// where the neighbouring slice crossed both; normalisation now routes a near-spike's longer edge
+/// through the shorter one's end, which removes it.
 #[test]
-#[ignore = "issue: a sliver's tip on another contour, crossed by the neighbouring slice, snaps into a self-touching contour (overlay)"]
 fn sliver_tip_on_another_contour_snaps_into_a_self_touching_contour() {
     assert_passes("sliver-tip-on-another-contour-snaps-into-a-self-touching-contour.json");
 }
@@ -231,4 +234,12 @@ fn aligned_layer_roof_leaves_part_of_its_shadow_uncovered() {
 #[ignore = "issue: an aligned layer of two contours touching at a corner in both slices: its roof's shadows miss the regions by 1e-5 of the slice (passes without alignment; without lens zippers it self-intersects)"]
 fn aligned_parts_touching_at_a_corner_cross() {
     assert_passes("open/aligned-parts-touching-at-a-corner-cross.json");
+}
+
+#[test]
+#[ignore = "issue: two triangles pinched at a vertex with an edge of each on one line through it, under tent caps: the layer's snapping cuts the lower contour at the pinch (overlay SnapConflict)"]
+fn collinear_edges_through_a_pinch_snap_into_a_self_touching_contour_with_tent_caps() {
+    assert_passes(
+        "open/collinear-edges-through-a-pinch-snap-into-a-self-touching-contour-with-tent-caps.json",
+    );
 }

@@ -23,21 +23,15 @@ pub struct OpenBug {
 
 /// Every open bug.
 pub const OPEN_BUGS: &[OpenBug] = &[
-    // A sliver whose tip almost lies on another contour of its slice, where a contour of the
-    // neighbouring slice crosses both: the layer overlay's snapping makes the contour touch
-    // itself away from a vertex (normalisation routes segments through vertices within two
-    // grid steps, which is not enough here), and the overlay gives up with a typed error.
+    // Two triangles of a slice pinched at a vertex, with an edge of each on one line through
+    // it (and the neighbouring slice continuing that line): with tent caps, the layer's
+    // snapping cuts a segment of the lower contour at the pinch vertex, and the overlay gives
+    // up with a typed error. Flat caps pass.
     OpenBug {
-        fixture: "sliver-tip-on-another-contour-snaps-into-a-self-touching-contour.json",
-        class: "error overlay: snapping made the Upper contour touch itself at [N, N], away from its vertices",
-        detail: "",
-        stage: "overlay (normalisation / snapping)",
-    },
-    OpenBug {
-        fixture: "sliver-tip-on-another-contour-snaps-into-a-self-touching-contour.json",
+        fixture: "open/collinear-edges-through-a-pinch-snap-into-a-self-touching-contour-with-tent-caps.json",
         class: "error overlay: snapping made the Lower contour touch itself at [N, N], away from its vertices",
         detail: "",
-        stage: "overlay (normalisation / snapping)",
+        stage: "overlay (snapping, with the cap layer's splits)",
     },
 ];
 

@@ -39,9 +39,14 @@
 //! lie about a grid step off its segment; it is still, by identity, a point *of* that segment.
 //! Rounding can, near a vertex where three contour lines (nearly) meet, pull two pieces of one
 //! slice's contour onto the same grid point; the layer is then re-run with the offending segments
-//! of the other slice routed exactly through the nearby vertices (extra splits, reported like any
-//! other), which makes those crossings exact. If that does not help after a few rounds,
-//! [`OverlayError::SnapConflict`] is returned rather than a contour that touches itself.
+//! of the other slice routed exactly through the nearby vertices and through the ends of the
+//! segments the conflict involves (extra splits, reported like any other), which makes those
+//! crossings exact. The ends matter where two pieces of a contour leave a vertex at a very small
+//! angle: a segment passing within a grid step of the vertex crosses both about a step divided by
+//! the angle away, and that is where their rounded crossings meet. If that does not help after a
+//! few rounds (each reaching twice as far), [`OverlayError::SnapConflict`] is returned rather than
+//! a contour that touches itself. Normalisation closes the near-spikes whose two edges stay within
+//! a grid step or two of each other farther from their tip than those rounds reach.
 //!
 //! **One layer.** The refined lower contour (normalised vertices, then `lower_extra_splits`
 //! inserted as vertices in order of their projection onto their segments) is the subject and the

@@ -24,7 +24,10 @@ use crate::{OverlayError, OverlayOptions};
 /// become new vertices (snapped to the grid); every other surviving input vertex is kept, including
 /// collinear ones. A segment that passes within two grid steps of another vertex of the slice is
 /// routed through that vertex and the rings are overlaid again, so that no later overlay can snap
-/// the contour into touching itself away from a vertex. Outer rings come out counter-clockwise
+/// the contour into touching itself away from a vertex; so is the longer edge of a near-spike (two
+/// edges of a vertex meeting at so small an angle that they stay within two grid steps of each
+/// other far from it, the shorter one ending within 32 grid steps of the longer), routed
+/// through the shorter edge's end, which removes the spike. Outer rings come out counter-clockwise
 /// and holes clockwise, each ring simple and starting at its smallest vertex (by x, then y);
 /// rings may touch each other at vertices.
 ///
@@ -134,7 +137,8 @@ pub fn normalise_slice(
             .iter()
             .map(|r| r.iter().map(|e| e.a).collect())
             .collect();
-        let touches = near_touches(&points, TOUCH_REACH);
+        let mut touches = near_touches(&points, TOUCH_REACH);
+        touches.extend(near_spikes(&points));
         if touches.is_empty() {
             break;
         }
@@ -217,6 +221,67 @@ const MAX_TOUCH_ROUNDS: usize = 4;
 /// Distance, in grid steps, within which a vertex pulls a segment of its own slice through
 /// itself: i_overlay's snap radius in its first three rounds (squared radius 1, 2, 4).
 const TOUCH_REACH: i128 = 2;
+
+/// Width, in grid steps, up to which a near-spike is closed: the layer's largest reach when it
+/// routes a segment through a vertex after a snapping conflict (`REROUTE_REACH` doubled on each of
+/// its retries).
+const SPIKE_WIDTH: i128 = 32;
+/// Distance from its tip, in grid steps, beyond which the two edges of a spike must not stay
+/// within [`TOUCH_REACH`] of each other: the layer's largest reach around a conflict
+/// (`CONFLICT_REACH` doubled on each retry), within which it can route the other slice through
+/// the tip.
+const SPIKE_REACH: i128 = 128;
+
+/// The near-spikes of `rings`: a vertex whose two edges meet at so small an angle that they stay
+/// within [`TOUCH_REACH`] of each other farther than [`SPIKE_REACH`] from it, while the shorter
+/// edge's far end lies within [`SPIKE_WIDTH`] of the longer edge. A neighbouring slice crossing
+/// both edges there would be rounded onto one grid point of both, far from any vertex the layer
+/// could route it through; routing the longer edge through the shorter one's end instead makes the
+/// spike's two sides coincide, and the even-odd rule removes it. Each as a [`Touch`] of that end
+/// and the longer edge. The test is exact: with `w` the end's distance from the longer edge and
+/// `l` the shorter edge's length, the edges are `TOUCH_REACH` apart at `TOUCH_REACH · l / w` from
+/// the tip.
+fn near_spikes(rings: &[Vec<IPoint>]) -> Vec<Touch> {
+    let mut out = Vec::new();
+    for (r, ring) in rings.iter().enumerate() {
+        let n = ring.len();
+        if n < 3 {
+            continue;
+        }
+        for i in 0..n {
+            let (before, after) = ((i + n - 1) % n, (i + 1) % n);
+            let (a, p, b) = (ring[before], ring[i], ring[after]);
+            let length2 = |u: IPoint, v: IPoint| {
+                let (dx, dy) = (i128::from(u.x - v.x), i128::from(u.y - v.y));
+                dx * dx + dy * dy
+            };
+            let (pa, pb) = (length2(p, a), length2(p, b));
+            // The shorter edge's far end, and the longer edge as the segment (start, end, index).
+            let (end, vertex, (s, e, segment), short2, long2) = if pa <= pb {
+                (a, before, (p, b, i), pa, pb)
+            } else {
+                (b, after, (a, p, before), pb, pa)
+            };
+            let Some((along, off)) = near_segment(s, e, end, SPIKE_WIDTH) else {
+                continue;
+            };
+            // w · SPIKE_REACH ≤ TOUCH_REACH · l, with w = |off| / √long2, squared.
+            let lhs = off * off * SPIKE_REACH * SPIKE_REACH;
+            let rhs = (TOUCH_REACH * TOUCH_REACH)
+                .saturating_mul(short2)
+                .saturating_mul(long2);
+            if lhs <= rhs {
+                out.push(Touch {
+                    vertex: (r, vertex),
+                    segment: (r, segment),
+                    point: end,
+                    along,
+                });
+            }
+        }
+    }
+    out
+}
 
 /// The even-odd overlay of `edges` (each with its input ring): the simple polygons, the input
 /// ring of each tag, and the overlay's records of splits and merges.
