@@ -33,6 +33,13 @@ pub const OPEN_BUGS: &[OpenBug] = &[
         detail: "",
         stage: "overlay (snapping, with the cap layer's splits)",
     },
+    // The same class on the upper contour (seed 3047414, not shrunk yet) is tolerated with it.
+    OpenBug {
+        fixture: "open/collinear-edges-through-a-pinch-snap-into-a-self-touching-contour-with-tent-caps.json",
+        class: "error overlay: snapping made the Upper contour touch itself at [N, N], away from its vertices",
+        detail: "",
+        stage: "overlay (snapping)",
+    },
 ];
 
 /// The open bug whose class `outcome` shows, if any.
