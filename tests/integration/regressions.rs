@@ -150,10 +150,35 @@ fn sliver_triangle_snaps_into_a_self_touching_contour() {
     assert_passes("sliver-triangle-snaps-into-a-self-touching-contour.json");
 }
 
+/// Fixed: the sliver lay along an edge of the other contour of its slice, leaving near-spikes
+/// whose two edges stay within two grid steps of each other for millions of steps from the tip,
+/// where the neighbouring slice crossed both; normalisation now routes a near-spike's longer edge
+/// through the shorter one's end, which removes it.
 #[test]
-#[ignore = "issue: a sliver's tip on another contour, crossed by the neighbouring slice, snaps into a self-touching contour (overlay)"]
 fn sliver_tip_on_another_contour_snaps_into_a_self_touching_contour() {
     assert_passes("sliver-tip-on-another-contour-snaps-into-a-self-touching-contour.json");
+}
+
+/// Fixed: a sliver lying along an edge both slices share crosses it at a very small angle, so the
+/// shared edge (the upper slice's, a fraction of a grid step off the rounded crossings) crossed
+/// both of the sliver's pieces leaving a crossing about a hundred steps away, where they are less
+/// than a step apart. The layer now also routes the other slice through the ends of the segments
+/// a snapping conflict involves, not only through vertices near where the conflict was seen.
+#[test]
+fn sliver_along_a_shared_edge_crossed_at_a_shallow_angle_snaps_into_a_self_touching_contour() {
+    assert_passes(
+        "sliver-along-a-shared-edge-crossed-at-a-shallow-angle-snaps-into-a-self-touching-contour.json",
+    );
+}
+
+/// Fixed: the tip of an upper sliver lies a fiftieth of a grid step from a nearly collinear lower
+/// edge that ends at the sliver's other end, and the conflict was seen fifteen steps from the
+/// tip; routing through the ends of the involved segments routes that edge through the tip.
+#[test]
+fn sliver_tip_within_a_grid_step_of_a_nearly_collinear_edge_snaps_into_a_self_touching_contour() {
+    assert_passes(
+        "sliver-tip-within-a-grid-step-of-a-nearly-collinear-edge-snaps-into-a-self-touching-contour.json",
+    );
 }
 
 /// Fixed: split points are shared by segments two neighbouring slices have in common, so no
@@ -243,4 +268,12 @@ fn aligned_frame_splits_the_corner_two_contours_touch_at() {
 #[test]
 fn aligned_frame_splits_the_point_a_contour_touches_itself_at() {
     assert_passes("aligned-frame-splits-the-point-a-contour-touches-itself-at.json");
+}
+
+#[test]
+#[ignore = "issue: two triangles pinched at a vertex with an edge of each on one line through it, under tent caps: the layer's snapping cuts the lower contour at the pinch (overlay SnapConflict)"]
+fn collinear_edges_through_a_pinch_snap_into_a_self_touching_contour_with_tent_caps() {
+    assert_passes(
+        "open/collinear-edges-through-a-pinch-snap-into-a-self-touching-contour-with-tent-caps.json",
+    );
 }
