@@ -270,10 +270,25 @@ fn aligned_frame_splits_the_point_a_contour_touches_itself_at() {
     assert_passes("aligned-frame-splits-the-point-a-contour-touches-itself-at.json");
 }
 
+/// Fixed (torture seed 3006285) with the aligned frame's holding rule: two triangles of a slice
+/// pinched at a vertex, an edge of each on one line through it, under tent caps.
 #[test]
-#[ignore = "issue: two triangles pinched at a vertex with an edge of each on one line through it, under tent caps: the layer's snapping cuts the lower contour at the pinch (overlay SnapConflict)"]
 fn collinear_edges_through_a_pinch_snap_into_a_self_touching_contour_with_tent_caps() {
     assert_passes(
-        "open/collinear-edges-through-a-pinch-snap-into-a-self-touching-contour-with-tent-caps.json",
+        "collinear-edges-through-a-pinch-snap-into-a-self-touching-contour-with-tent-caps.json",
     );
+}
+
+#[test]
+#[ignore = "issue: a tiny self-crossing contour at a UTM offset: snapping pulls two of its pieces onto one grid point and rerouting does not separate them (overlay SnapConflict)"]
+fn tiny_self_crossing_contour_at_a_utm_offset_snaps_into_a_self_touching_contour() {
+    assert_passes(
+        "open/tiny-self-crossing-contour-at-a-utm-offset-snaps-into-a-self-touching-contour.json",
+    );
+}
+
+#[test]
+#[ignore = "issue: a triangle under a quadrilateral: snapping makes the upper contour touch itself (overlay SnapConflict)"]
+fn triangle_under_a_quad_snaps_into_a_self_touching_upper_contour() {
+    assert_passes("open/triangle-under-a-quad-snaps-into-a-self-touching-upper-contour.json");
 }

@@ -23,19 +23,19 @@ pub struct OpenBug {
 
 /// Every open bug.
 pub const OPEN_BUGS: &[OpenBug] = &[
-    // Two triangles of a slice pinched at a vertex, with an edge of each on one line through
-    // it (and the neighbouring slice continuing that line): with tent caps, the layer's
-    // snapping cuts a segment of the lower contour at the pinch vertex, and the overlay gives
-    // up with a typed error. Flat caps pass.
+    // A star-shaped contour 0.05 across at a UTM offset (833978, 9999123) crossing itself,
+    // under a similar one (torture seed 3040086; 3019968 and 3043886 fail so too): rerouting
+    // through the vertices near the conflict does not separate the two pieces snapping pulls
+    // onto one grid point.
     OpenBug {
-        fixture: "open/collinear-edges-through-a-pinch-snap-into-a-self-touching-contour-with-tent-caps.json",
+        fixture: "open/tiny-self-crossing-contour-at-a-utm-offset-snaps-into-a-self-touching-contour.json",
         class: "error overlay: snapping made the Lower contour touch itself at [N, N], away from its vertices",
         detail: "",
-        stage: "overlay (snapping, with the cap layer's splits)",
+        stage: "overlay (snapping)",
     },
-    // The same class on the upper contour (seed 3047414, not shrunk yet) is tolerated with it.
+    // The same on the upper contour: a triangle under a quadrilateral (torture seed 3047414).
     OpenBug {
-        fixture: "open/collinear-edges-through-a-pinch-snap-into-a-self-touching-contour-with-tent-caps.json",
+        fixture: "open/triangle-under-a-quad-snaps-into-a-self-touching-upper-contour.json",
         class: "error overlay: snapping made the Upper contour touch itself at [N, N], away from its vertices",
         detail: "",
         stage: "overlay (snapping)",
