@@ -131,11 +131,16 @@ fn fixtures_whose_contours_overlap_well_are_built_as_without_alignment() {
 fn an_object_whose_aligned_layers_never_settle_is_built_without_alignment() {
     // Torture seeds (`cargo xtask torture --oblique`) of branching trees where a shifted
     // contour runs within rounding of its neighbour's and the aligned layers kept cutting each
-    // other's segments: they used to fail with "splits did not settle".
+    // other's segments: they used to fail with "splits did not settle". With the default
+    // limit of 16 rounds their aligned layers settle; at 8 rounds they need the fallback.
+    let options = Options {
+        max_split_rounds: 8,
+        ..with_diagnostics()
+    };
     let mut dropped = 0;
     for seed in [1313, 2212, 2655] {
         let stack = families::oblique_case(seed);
-        let result = reconstruct(&stack.stack, &with_diagnostics())
+        let result = reconstruct(&stack.stack, &options)
             .unwrap_or_else(|e| panic!("seed {seed} ({}): {e}", stack.name));
         let object = &result.objects[0];
         let findings = check_object(&stack.stack.objects[0], object);
