@@ -24,7 +24,10 @@
 //!   on its Red side; where it switches (at an internal edge to a green vertex X, which STCC
 //!   guarantees) one vertical triangle (bottom, top, X) closes the gap.
 //! - Walls (contour pieces both slices share with the solid on the same side) become vertical
-//!   strips: a zipper between the lower and the upper contour points along each run.
+//!   strips: a zipper between the lower and the upper contour points along each run. A wall
+//!   that closes into a loop and is far taller than its contour edges is cut into rows of
+//!   Steiner points first ([`LiftOptions::wall_row_height`]), so that it is not a band of
+//!   needles.
 //!
 //! ## Identity
 //! A vertex on a slice's contour is keyed by ([`ContourKey`]) the slice index and its exact
@@ -66,6 +69,12 @@ pub struct LiftOptions {
     /// leaning wall, a zipper between its chains, instead of its STCC roof (see [`zips`]).
     /// 0 turns it off.
     pub lens_width: f64,
+    /// A closed wall (the two slices' contours coincide along a whole ring, in the layer's
+    /// aligned frame) is cut into rows of Steiner points so that a row is at most this many
+    /// times as tall, in space, as the wall's median contour edge: a tilted tube whose
+    /// contours have many short edges gets a wall of well-shaped triangles instead of needles
+    /// a rung long. 0 keeps the plain zipper.
+    pub wall_row_height: f64,
 }
 
 impl Default for LiftOptions {
@@ -73,6 +82,7 @@ impl Default for LiftOptions {
         LiftOptions {
             green_height: GreenHeight::default(),
             lens_width: 1.0,
+            wall_row_height: 4.0,
         }
     }
 }
@@ -459,7 +469,7 @@ pub fn lift_layer(
             }
         }
     }
-    walls::lift_walls(&mut builder, spec, overlay)?;
+    walls::lift_walls(&mut builder, spec, overlay, options.wall_row_height)?;
     Ok(builder.patch)
 }
 

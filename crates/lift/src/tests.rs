@@ -211,6 +211,18 @@ fn two_slice_mesh(
     falling: &[RegionTriangulation],
     rising: &[RegionTriangulation],
 ) -> TriMesh {
+    let regions = (falling, rising);
+    two_slice_mesh_with(lower, upper, overlay, regions, &LiftOptions::default())
+}
+
+/// [`two_slice_mesh`] with these lift options.
+fn two_slice_mesh_with(
+    lower: &SliceRing,
+    upper: &SliceRing,
+    overlay: &LayerOverlay,
+    (falling, rising): (&[RegionTriangulation], &[RegionTriangulation]),
+    options: &LiftOptions,
+) -> TriMesh {
     let spec = LayerSpec {
         z_lower: 0.0,
         z_upper: 1.0,
@@ -223,7 +235,7 @@ fn two_slice_mesh(
         falling,
         rising,
         &LayerFields::default(),
-        &LiftOptions::default(),
+        options,
     )
     .unwrap();
     let bottom = lift_flat_cap(0, 0.0, &[cap(&refined(lower), |q| lower.place(q))], false).unwrap();
@@ -237,6 +249,105 @@ fn two_slice_mesh(
 
 fn square(x0: f64, y0: f64, x1: f64, y1: f64) -> Vec<DVec2> {
     vec![p(x0, y0), p(x1, y0), p(x1, y1), p(x0, y1)]
+}
+
+/// The overlay of two identical rings: nothing but walls.
+fn walls_only(lower: &SliceRing, upper: &SliceRing) -> LayerOverlay {
+    let n = lower.points.len();
+    let walls = (0..n)
+        .map(|i| WallPiece {
+            start: boundary_vertex(lower.points[i], lower, upper),
+            end: boundary_vertex(lower.points[(i + 1) % n], lower, upper),
+            lower: SegmentRef {
+                ring: 0,
+                segment: i as u32,
+            },
+            upper: SegmentRef {
+                ring: 0,
+                segment: i as u32,
+            },
+        })
+        .collect();
+    LayerOverlay {
+        shift: DVec2::ZERO,
+        moved_upper: Vec::new(),
+        walls,
+        ..LayerOverlay::default()
+    }
+}
+
+#[test]
+fn a_closed_wall_far_taller_than_its_edges_is_cut_into_rows() {
+    // A square 0.1 wide and a slice spacing of 1: the plain zipper's triangles have a smallest
+    // angle of atan(0.1) = 5.7°; rows at most 4 edges tall cut each edge into 3.
+    let ring = SliceRing {
+        points: square(0.0, 0.0, 0.1, 0.1),
+        splits: vec![],
+    };
+    let overlay = walls_only(&ring, &ring);
+    let smallest_wall_angle = |mesh: &TriMesh| {
+        (0..mesh.triangle_count())
+            .map(|t| mesh.corners(t))
+            .filter(|c| c.iter().any(|p| p.z != c[0].z))
+            .map(|[a, b, c]| {
+                let angle = |p: DVec3, q: DVec3, r: DVec3| (q - p).angle_between(r - p);
+                angle(a, b, c).min(angle(b, c, a)).min(angle(c, a, b))
+            })
+            .fold(f64::INFINITY, f64::min)
+            .to_degrees()
+    };
+    let plain = LiftOptions {
+        wall_row_height: 0.0,
+        ..LiftOptions::default()
+    };
+    for (options, vertices, wall_triangles, at_least) in
+        [(plain, 8, 8, 5.7), (LiftOptions::default(), 16, 24, 16.6)]
+    {
+        let mesh = two_slice_mesh_with(&ring, &ring, &overlay, (&[], &[]), &options);
+        let check = check_mesh(&mesh);
+        assert!(check.is_valid_solid(), "{check:?}");
+        assert_eq!(check.genus(), Some(0));
+        assert_eq!(mesh.vertex_count(), vertices);
+        assert_eq!(mesh.triangle_count(), wall_triangles + 4);
+        assert!((check.volume - 0.01).abs() < 1e-12);
+        let smallest = smallest_wall_angle(&mesh);
+        assert!(
+            smallest > at_least && smallest < at_least + 0.1,
+            "{smallest}° with {options:?}"
+        );
+    }
+}
+
+#[test]
+fn an_open_wall_keeps_its_plain_zipper() {
+    // Two walls of a thin box shared by both slices, the rest of the ring only on one: the
+    // walls' end edges are shared with the roofs, so they are not cut.
+    let lower = SliceRing {
+        points: square(0.0, 0.0, 0.1, 0.1),
+        splits: vec![],
+    };
+    let mut overlay = walls_only(&lower, &lower);
+    overlay.walls.truncate(2);
+    let mut patch_triangles = Vec::new();
+    for options in [
+        LiftOptions::default(),
+        LiftOptions {
+            wall_row_height: 0.0,
+            ..LiftOptions::default()
+        },
+    ] {
+        let spec = LayerSpec {
+            z_lower: 0.0,
+            z_upper: 1.0,
+            lower_slice: Some(0),
+            upper_slice: Some(1),
+        };
+        let patch = lift_layer(&spec, &overlay, &[], &[], &LayerFields::default(), &options)
+            .expect("walls lift");
+        patch_triangles.push((patch.vertices.len(), patch.triangles.len()));
+    }
+    assert_eq!(patch_triangles[0], patch_triangles[1]);
+    assert_eq!(patch_triangles[0], (6, 4));
 }
 
 #[test]
@@ -539,6 +650,7 @@ fn distance_heights_stay_strictly_between_the_slices() {
     let options = LiftOptions {
         green_height: GreenHeight::Distance,
         lens_width: 0.0,
+        ..LiftOptions::default()
     };
     let patch = lift_layer(
         &spec,

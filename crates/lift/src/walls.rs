@@ -31,6 +31,7 @@ pub(crate) fn lift_walls(
     builder: &mut PatchBuilder,
     spec: &LayerSpec,
     overlay: &LayerOverlay,
+    row_height: f64,
 ) -> Result<(), LiftError> {
     if overlay.walls.is_empty() {
         return Ok(());
@@ -53,10 +54,143 @@ pub(crate) fn lift_walls(
         on_lower: on(v.lower, &lower_splits, v.position),
         on_upper: on(v.upper, &upper_splits, v.position),
     };
-    for run in chain_runs(&overlay.walls, classify)? {
-        zip_run(builder, spec, lower_slice, upper_slice, &run)?;
+    let runs = chain_runs(&overlay.walls, classify)?;
+    let columns = row_columns(builder, spec, &runs, row_height);
+    for run in &runs {
+        zip_run(builder, spec, (lower_slice, upper_slice), run, &columns)?;
     }
     Ok(())
+}
+
+/// The Steiner points that cut the vertical edges of closed walls into rows, by the common
+/// point at the foot of the edge (from the bottom up, without the edge's ends).
+///
+/// A wall whose runs close into a loop (the two slices' contours coincide along a whole ring,
+/// in the layer's aligned frame: a tube that runs straight through the slices, or tilted and
+/// aligned) stands between contours whose edges may be far shorter than the wall is tall (an
+/// oblique tube's rung is a slice spacing over the cosine of its tilt): its plain zipper is a
+/// band of needles. Every vertical edge of such a loop is cut into the same number of rows,
+/// enough that a row is at most `row_height` times as tall as the loop's median contour edge
+/// (at most [`MAX_WALL_ROWS`]), and each run is zipped row by row. Only loops are cut: an edge
+/// at the end of an open wall is shared with a roof or a junction's vertical triangle, which
+/// would have to be cut at the same points. The rows' points divide each edge evenly in space
+/// (an edge ending at an upper vertex that the aligned overlay holds on a lower one leans by
+/// that hold, a fraction of an edge, and its points with it).
+fn row_columns(
+    builder: &mut PatchBuilder,
+    spec: &LayerSpec,
+    runs: &[Vec<RunPoint>],
+    row_height: f64,
+) -> HashMap<(u64, u64), Vec<u32>> {
+    let mut columns = HashMap::new();
+    if row_height <= 0.0 {
+        return columns;
+    }
+    let key = |p: &RunPoint| bits(p.vertex.position);
+    let mut starting: HashMap<(u64, u64), Vec<usize>> = HashMap::new();
+    let mut ending: HashMap<(u64, u64), usize> = HashMap::new();
+    for (i, run) in runs.iter().enumerate() {
+        starting.entry(key(&run[0])).or_default().push(i);
+        *ending.entry(key(&run[run.len() - 1])).or_default() += 1;
+    }
+    let shift = builder.upper_shift;
+    let dz = spec.z_upper - spec.z_lower;
+    let rung = shift.extend(dz).length();
+    let mut visited = vec![false; runs.len()];
+    for first in 0..runs.len() {
+        if visited[first] {
+            continue;
+        }
+        // Follow the runs end to start; a loop is a walk back to the first run through common
+        // points where exactly one run starts and one ends.
+        let mut walk = vec![first];
+        let closed = loop {
+            let here = *walk.last().unwrap_or(&first);
+            visited[here] = true;
+            let end = key(&runs[here][runs[here].len() - 1]);
+            let (Some(next), Some(1)) = (starting.get(&end), ending.get(&end)) else {
+                break false;
+            };
+            let [next] = next[..] else { break false };
+            if next == first {
+                break true;
+            }
+            if visited[next] {
+                break false;
+            }
+            walk.push(next);
+        };
+        if !closed {
+            continue;
+        }
+        let mut edges: Vec<f64> = walk
+            .iter()
+            .flat_map(|&r| runs[r].windows(2))
+            .map(|w| w[0].vertex.position.distance(w[1].vertex.position))
+            .filter(|&e| e > 0.0)
+            .collect();
+        if edges.is_empty() {
+            continue;
+        }
+        let middle = edges.len() / 2;
+        let (_, &mut median, _) = edges.select_nth_unstable_by(middle, f64::total_cmp);
+        let rows = (rung / (row_height * median)).ceil();
+        let rows = if rows.is_finite() {
+            (rows as usize).clamp(1, MAX_WALL_ROWS)
+        } else {
+            1
+        };
+        if rows == 1 {
+            continue;
+        }
+        for &r in &walk {
+            let foot = &runs[r][0].vertex;
+            let bottom = foot.position.extend(spec.z_lower);
+            let top = builder
+                .upper_world(foot.upper, foot.position)
+                .extend(spec.z_upper);
+            let points = (1..rows)
+                .map(|m| builder.steiner_vertex(bottom.lerp(top, m as f64 / rows as f64)))
+                .collect();
+            columns.insert(key(&runs[r][0]), points);
+        }
+    }
+    columns
+}
+
+/// The most rows a closed wall is cut into: contours whose edges are far shorter than the slice
+/// spacing keep some needles rather than a wall of unbounded size.
+const MAX_WALL_ROWS: usize = 8;
+
+/// The triangles between two rows of a wall, both listed in run order with the solid to their
+/// left, `lower` below `upper`: a zipper that advances on the row whose next diagonal is
+/// shorter in space, each triangle facing out of the solid like the plain wall's.
+fn zip_rows(builder: &mut PatchBuilder, lower: &[u32], upper: &[u32]) {
+    let at = |b: &PatchBuilder, v: u32| b.patch.vertices[v as usize].position;
+    let (mut a, mut b) = (0, 0);
+    while a + 1 < lower.len() || b + 1 < upper.len() {
+        let advance_lower = match (a + 1 < lower.len(), b + 1 < upper.len()) {
+            (true, true) => {
+                let across_lower = at(builder, lower[a + 1]).distance(at(builder, upper[b]));
+                let across_upper = at(builder, lower[a]).distance(at(builder, upper[b + 1]));
+                across_lower <= across_upper
+            }
+            (can_lower, _) => can_lower,
+        };
+        if advance_lower {
+            builder
+                .patch
+                .triangles
+                .push([lower[a], lower[a + 1], upper[b]]);
+            a += 1;
+        } else {
+            builder
+                .patch
+                .triangles
+                .push([lower[a], upper[b + 1], upper[b]]);
+            b += 1;
+        }
+    }
 }
 
 /// Chains pieces into runs from one common point (a point of both refined contours) to the next.
@@ -122,9 +256,9 @@ fn chain_runs(
 fn zip_run(
     builder: &mut PatchBuilder,
     spec: &LayerSpec,
-    lower_slice: u32,
-    upper_slice: u32,
+    (lower_slice, upper_slice): (u32, u32),
     sequence: &[RunPoint],
+    columns: &HashMap<(u64, u64), Vec<u32>>,
 ) -> Result<(), LiftError> {
     let not_shared = |p: &RunPoint| LiftError::WallEndNotShared {
         x: p.vertex.position.x,
@@ -143,9 +277,36 @@ fn zip_run(
         }
         None => Err(not_shared(p)),
     };
-    let mut cb = bottom_vertex(builder, &sequence[0])?;
-    let mut ct = top_vertex(builder, &sequence[0])?;
     let before = builder.patch.triangles.len();
+    let (first, last) = (&sequence[0], &sequence[sequence.len() - 1]);
+    if let (Some(left), Some(right)) = (
+        columns.get(&bits(first.vertex.position)),
+        columns.get(&bits(last.vertex.position)),
+    ) {
+        // A run of a wall cut into rows: its lower contour points, the rows' two points on
+        // its end edges, its upper contour points, zipped row by row.
+        let mut rows: Vec<Vec<u32>> = Vec::with_capacity(left.len() + 2);
+        let mut bottom = Vec::new();
+        let mut top = Vec::new();
+        for p in sequence {
+            if p.on_lower {
+                bottom.push(bottom_vertex(builder, p)?);
+            }
+            if p.on_upper {
+                top.push(top_vertex(builder, p)?);
+            }
+        }
+        rows.push(bottom);
+        rows.extend(left.iter().zip(right).map(|(&l, &r)| vec![l, r]));
+        rows.push(top);
+        for pair in rows.windows(2) {
+            zip_rows(builder, &pair[0], &pair[1]);
+        }
+        builder.patch.quality.wall_triangles += builder.patch.triangles.len() - before;
+        return Ok(());
+    }
+    let mut cb = bottom_vertex(builder, first)?;
+    let mut ct = top_vertex(builder, first)?;
     for p in &sequence[1..] {
         // Solid to the left of the run: (bottom, next bottom, top) and (bottom, next top, top)
         // face to the right, out of the solid.

@@ -257,6 +257,7 @@ fn lift_options(options: &Options) -> LiftOptions {
     LiftOptions {
         green_height: options.green_height,
         lens_width: options.lens_width,
+        ..LiftOptions::default()
     }
 }
 
