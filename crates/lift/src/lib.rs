@@ -41,6 +41,7 @@ mod assemble;
 mod fan;
 mod field;
 mod heights;
+mod relax;
 mod sheets;
 mod walls;
 mod zip;
@@ -462,7 +463,14 @@ pub fn lift_layer(
             let lens = (options.lens_width > 0.0)
                 .then(|| polygons.get(index))
                 .flatten()
-                .and_then(|p| zip::zip_lens(p, dz, options.lens_width * dz).map(|z| (p, z)));
+                .and_then(|p| {
+                    let max_rung = options.lens_width * dz;
+                    let greedy = zip::zip_lens(p, dz, max_rung)?;
+                    Some((
+                        p,
+                        zip::best_zipper(p, (dz, overlay.shift), max_rung, &greedy),
+                    ))
+                });
             match lens {
                 Some((polygon, zipper)) => lift_lens(&mut builder, spec, polygon, &zipper, id)?,
                 None => lift_region(&mut builder, spec, region, id, fields, options)?,
@@ -602,6 +610,14 @@ fn lift_region(
             [before, xg, after]
         });
         builder.patch.quality.junction_triangles += 1;
+    }
+    let greens: Vec<u32> = (0..region.vertices.len())
+        .filter(|&i| region.vertices[i].colour == VertexColour::Green)
+        .map(|i| bottom[i])
+        .collect();
+    // Theorem 3's bound assumes every green point half-way up: `Mid` keeps them there.
+    if options.green_height != GreenHeight::Mid {
+        relax::relax_folds(builder, first_triangle, spec, &greens);
     }
     measure_roof(builder, region, &lifted, first_triangle, spec, id);
     Ok(())

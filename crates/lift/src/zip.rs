@@ -145,6 +145,241 @@ pub(crate) fn zip_lens(region: &ColouredPolygon, dz: f64, max_rung: f64) -> Opti
     Some(zipper)
 }
 
+/// How far, in chain vertices, [`best_zipper`] looks to either side of the greedy zipper.
+const ZIPPER_BAND: usize = 8;
+
+/// Below this smallest angle (degrees) a zipper triangle costs [`best_zipper`] the shortfall.
+const ZIPPER_NEEDLE_DEGREES: f64 = 15.0;
+
+/// Below this dihedral angle (degrees) between consecutive zipper triangles, the shortfall
+/// costs [`best_zipper`] as much as a needle's.
+const ZIPPER_FOLD_DEGREES: f64 = 60.0;
+
+/// The zipper of a lens that `zip_lens` accepts, with its rungs chosen for the shape in space
+/// rather than one at a time: among the zippers that pass `zip_lens`'s tests (every triangle
+/// but the tips counter-clockwise in the plane, no rung across the lens longer than
+/// `max_rung`, none along a ring edge shared by both contours) and stay within
+/// [`ZIPPER_BAND`] chain vertices of the greedy one, the one with the least total shortfall of
+/// its triangles' smallest angles below [`ZIPPER_NEEDLE_DEGREES`] and of the dihedral angles
+/// between consecutive triangles below [`ZIPPER_FOLD_DEGREES`] (dynamic programming over the
+/// rungs). The greedy zipper advances on the shorter rung, which between a chain of short edges
+/// and one of long edges makes fans of needles, and turns where the lens bends. The upper slice
+/// lies `shift` away in space (the layer's alignment shift), so angles are measured where the
+/// triangles will be. The choice is made in floating point; every triangle it can pick passes
+/// the same exact tests as the greedy one's.
+pub(crate) fn best_zipper(
+    region: &ColouredPolygon,
+    (dz, shift): (f64, DVec2),
+    max_rung: f64,
+    greedy: &Zipper,
+) -> Zipper {
+    let ring = &region.outer;
+    let Some((blue, red)) = chains(ring) else {
+        return greedy.clone();
+    };
+    let at = |i: usize| ring.vertices[i].position;
+    let (n, m) = (blue.len() - 1, red.len() - 1);
+    let bottom = |k: usize| at(blue[k]).extend(0.0);
+    let top = |k: usize| (at(red[k]) + shift).extend(dz);
+    // The band: for each Blue index, the Red indices the greedy zipper visits, widened.
+    let mut band = vec![(usize::MAX, 0usize); n + 1];
+    let (mut i, mut j) = (0usize, 0usize);
+    band[0] = (0, 0);
+    for t in greedy {
+        if t[1].top {
+            j += 1;
+        } else {
+            i += 1;
+        }
+        let (lo, hi) = band[i];
+        band[i] = (lo.min(j), hi.max(j));
+    }
+    if i != n || j != m {
+        return greedy.clone();
+    }
+    let band: Vec<(usize, usize)> = band
+        .iter()
+        .map(|&(lo, hi)| (lo.saturating_sub(ZIPPER_BAND), (hi + ZIPPER_BAND).min(m)))
+        .collect();
+    let band: Vec<(usize, usize)> = (0..=n)
+        .map(|i| {
+            // Rows the greedy zipper passes through hold a contiguous range; widen each by its
+            // neighbours' so that moves between rows stay inside.
+            let lo = band[i.saturating_sub(ZIPPER_BAND)..=(i + ZIPPER_BAND).min(n)]
+                .iter()
+                .map(|b| b.0)
+                .min()
+                .unwrap_or(0);
+            let hi = band[i.saturating_sub(ZIPPER_BAND)..=(i + ZIPPER_BAND).min(n)]
+                .iter()
+                .map(|b| b.1)
+                .max()
+                .unwrap_or(m);
+            (lo, hi)
+        })
+        .collect();
+    let n_ring = ring.vertices.len();
+    let on_both = |v: usize| ring.vertices[v].lower.is_some() && ring.vertices[v].upper.is_some();
+    let rung_ok = |i: usize, j: usize| {
+        let (b, t) = (blue[i], red[j]);
+        let adjacent = (b + 1) % n_ring == t || (t + 1) % n_ring == b;
+        if adjacent && on_both(b) && on_both(t) {
+            return false;
+        }
+        let across = i > 0 && j > 0 && i < n && j < m;
+        !(across && (at(b) - at(t)).length() > max_rung)
+    };
+    // A move from (i, j): along Blue to (i + 1, j) or along Red to (i, j + 1), with its
+    // triangle in space, when it passes the exact tests.
+    let triangle = |i: usize, j: usize, along_red: bool| -> Option<[DVec3; 3]> {
+        let (ni, nj) = if along_red { (i, j + 1) } else { (i + 1, j) };
+        if ni > n || nj > m || !rung_ok(ni, nj) {
+            return None;
+        }
+        let tip = (i == 0 && j == 0) || (ni == n && nj == m);
+        let flat = if along_red {
+            [at(blue[i]), at(red[j + 1]), at(red[j])]
+        } else {
+            [at(blue[i]), at(blue[i + 1]), at(red[j])]
+        };
+        if !tip && orient2d(flat[0], flat[1], flat[2]) <= 0.0 {
+            return None;
+        }
+        Some(if along_red {
+            [bottom(i), top(j + 1), top(j)]
+        } else {
+            [bottom(i), bottom(i + 1), top(j)]
+        })
+    };
+    // best[i][j - lo_i][last]: the least cost of a zipper from (0, 0) to (i, j) whose last move
+    // was along Blue (0) or Red (1), its last triangle, and the last move before it (`None`
+    // at the start).
+    #[derive(Clone, Copy)]
+    struct Best {
+        cost: f64,
+        last: [DVec3; 3],
+        before: Option<usize>,
+    }
+    let width = |i: usize| band[i].1 + 1 - band[i].0;
+    let mut best: Vec<Vec<[Option<Best>; 2]>> =
+        (0..=n).map(|i| vec![[None; 2]; width(i)]).collect();
+    let slot = |i: usize, j: usize| -> Option<usize> {
+        let (lo, hi) = band[i];
+        (j >= lo && j <= hi).then(|| j - lo)
+    };
+    let step_cost = |previous: Option<&[DVec3; 3]>, t: &[DVec3; 3]| -> f64 {
+        let needle = (ZIPPER_NEEDLE_DEGREES - smallest_angle(t).to_degrees()).max(0.0);
+        let fold = previous.map_or(0.0, |p| {
+            (ZIPPER_FOLD_DEGREES - dihedral(p, t).to_degrees()).max(0.0)
+        });
+        needle + fold
+    };
+    for i in 0..=n {
+        let (lo, hi) = band[i];
+        for j in lo..=hi {
+            let here = slot(i, j).map(|k| best[i][k]).unwrap_or([None; 2]);
+            let start = i == 0 && j == 0;
+            for along_red in [false, true] {
+                let Some(t) = triangle(i, j, along_red) else {
+                    continue;
+                };
+                let (ni, nj) = if along_red { (i, j + 1) } else { (i + 1, j) };
+                let Some(k) = slot(ni, nj) else { continue };
+                let candidates: Vec<(f64, Option<[DVec3; 3]>, Option<usize>)> = if start {
+                    vec![(0.0, None, None)]
+                } else {
+                    (0..2)
+                        .filter_map(|d| here[d].map(|b| (b.cost, Some(b.last), Some(d))))
+                        .collect()
+                };
+                for (cost, previous, before) in candidates {
+                    let total = cost + step_cost(previous.as_ref(), &t);
+                    let entry = &mut best[ni][k][usize::from(along_red)];
+                    if entry.is_none_or(|e| total < e.cost) {
+                        *entry = Some(Best {
+                            cost: total,
+                            last: t,
+                            before,
+                        });
+                    }
+                }
+            }
+        }
+    }
+    // Walk back from (n, m) along the cheapest entries' last moves.
+    let Some(end) = slot(n, m) else {
+        return greedy.clone();
+    };
+    let mut moves: Vec<bool> = Vec::with_capacity(n + m);
+    let mut d = match (0..2)
+        .filter_map(|d| best[n][end][d].map(|e| (d, e.cost)))
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+    {
+        Some((d, _)) => Some(d),
+        None => return greedy.clone(),
+    };
+    let (mut i, mut j) = (n, m);
+    while let Some(last) = d {
+        let Some(entry) = slot(i, j).and_then(|k| best[i][k][last]) else {
+            return greedy.clone();
+        };
+        moves.push(last == 1);
+        if last == 1 {
+            j -= 1;
+        } else {
+            i -= 1;
+        }
+        d = entry.before;
+    }
+    moves.reverse();
+    let (mut i, mut j) = (0usize, 0usize);
+    let mut zipper = Vec::with_capacity(moves.len());
+    for along_red in moves {
+        let b = |k: usize| ZipCorner {
+            vertex: blue[k],
+            top: false,
+        };
+        let r = |k: usize| ZipCorner {
+            vertex: red[k],
+            top: true,
+        };
+        if along_red {
+            zipper.push([b(i), r(j + 1), r(j)]);
+            j += 1;
+        } else {
+            zipper.push([b(i), b(i + 1), r(j)]);
+            i += 1;
+        }
+    }
+    if i == n && j == m {
+        zipper
+    } else {
+        greedy.clone()
+    }
+}
+
+/// The smallest angle of a triangle in space, radians (0 for a degenerate one).
+fn smallest_angle(t: &[DVec3; 3]) -> f64 {
+    (0..3)
+        .map(|k| {
+            let (u, v) = (t[(k + 1) % 3] - t[k], t[(k + 2) % 3] - t[k]);
+            if u.length_squared() == 0.0 || v.length_squared() == 0.0 {
+                0.0
+            } else {
+                u.angle_between(v)
+            }
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// The dihedral angle between two consistently oriented triangles sharing an edge, radians
+/// (π where they are flat).
+fn dihedral(p: &[DVec3; 3], q: &[DVec3; 3]) -> f64 {
+    let normal = |t: &[DVec3; 3]| (t[1] - t[0]).cross(t[2] - t[0]);
+    let (a, b) = (normal(p), normal(q));
+    std::f64::consts::PI - a.cross(b).length().atan2(a.dot(b))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -202,6 +437,76 @@ mod tests {
         assert!(first.iter().any(|c| c.vertex == 0 && c.top));
         // Too wide for the limit: left to STCC.
         assert!(zip_lens(&lens, 1.0, 0.05).is_none());
+    }
+
+    /// The cost [`best_zipper`] minimises, of any zipper of `lens`.
+    fn cost(lens: &ColouredPolygon, (dz, shift): (f64, DVec2), zipper: &Zipper) -> f64 {
+        let space = |c: &ZipCorner| {
+            let p = lens.outer.vertices[c.vertex].position;
+            if c.top {
+                (p + shift).extend(dz)
+            } else {
+                p.extend(0.0)
+            }
+        };
+        let triangles: Vec<[DVec3; 3]> = zipper.iter().map(|t| t.map(|c| space(&c))).collect();
+        let needles: f64 = triangles
+            .iter()
+            .map(|t| (ZIPPER_NEEDLE_DEGREES - smallest_angle(t).to_degrees()).max(0.0))
+            .sum();
+        let folds: f64 = triangles
+            .windows(2)
+            .map(|w| (ZIPPER_FOLD_DEGREES - dihedral(&w[0], &w[1]).to_degrees()).max(0.0))
+            .sum();
+        needles + folds
+    }
+
+    #[test]
+    fn the_best_zipper_is_a_valid_zipper_no_worse_than_the_greedy_one() {
+        use Colour::{Blue, Red};
+        // Eight short Blue edges along the bottom, two long Red ones back along the top, the
+        // upper slice shifted sideways: the greedy zipper fans the short edges to one corner.
+        let mut points: Vec<(f64, f64)> = (0..=8)
+            .map(|k| (k as f64 * 0.5, -0.02 * (k * (8 - k)) as f64 / 16.0))
+            .collect();
+        points.extend([(3.0, 0.15), (1.0, 0.15)]);
+        let mut colours = vec![Blue; 8];
+        colours.extend([Red; 3]);
+        let lens = ColouredPolygon {
+            outer: ring(&points, &colours),
+            holes: Vec::new(),
+        };
+        let frame = (1.0, DVec2::new(0.7, 0.0));
+        let greedy = zip_lens(&lens, frame.0, 2.0).expect("a thin lens");
+        let best = best_zipper(&lens, frame, 2.0, &greedy);
+        assert_eq!(best.len(), 8 + 3);
+        for k in 0..8 {
+            let bottoms = |t: &[ZipCorner; 3]| {
+                t.iter()
+                    .filter(|c| !c.top)
+                    .map(|c| c.vertex)
+                    .collect::<Vec<_>>()
+            };
+            assert_eq!(
+                best.iter().filter(|t| bottoms(t) == [k, k + 1]).count(),
+                1,
+                "Blue edge {k}"
+            );
+        }
+        let last = best.len() - 1;
+        for (s, t) in best.iter().enumerate() {
+            let [a, b, c] = t.map(|c| lens.outer.vertices[c.vertex].position);
+            assert!(
+                s == 0 || s == last || orient2d(a, b, c) > 0.0,
+                "triangle {s}"
+            );
+        }
+        let (g, b) = (cost(&lens, frame, &greedy), cost(&lens, frame, &best));
+        assert!(b <= g, "best {b} against greedy {g}");
+        assert!(
+            b < g,
+            "this lens has a better zipper than the greedy one ({g})"
+        );
     }
 
     #[test]

@@ -1,0 +1,208 @@
+//! Green heights moved out of folds.
+//!
+//! The heights that make the interpolation follow the shape between slices
+//! ([`GreenHeight::Blend`](crate::GreenHeight)) are chosen point by point, so two green points
+//! of a thin region can sit at very different heights a short way apart, and the roof between
+//! them folds over (dihedral angles down to hundredths of a degree on branching neurites).
+//! A green point's height can change freely: it moves along the line of the layer's shear
+//! (its overlay position plus its relative height times the alignment shift), so its shadow
+//! in the aligned frame stays where it is and the region's roof is still a graph over the
+//! same triangulation; every relative height in (0, 1) keeps it inside the layer's slab. So
+//! where a region's roof folds, each green point at the fold is moved to the height, among
+//! [`HEIGHT_STEPS`] evenly spaced ones, that leaves the largest smallest dihedral angle over
+//! the region's edges around it, when that is larger than where it is.
+
+use std::collections::HashMap;
+use std::f64::consts::PI;
+
+use glam::DVec3;
+
+use crate::{LayerSpec, PatchBuilder};
+
+/// Roof edges sharper than this (degrees) are folds whose green points are moved.
+const FOLD_DEGREES: f64 = 30.0;
+
+/// The heights tried for a green point at a fold: k / `HEIGHT_STEPS` for k in 1..`HEIGHT_STEPS`.
+const HEIGHT_STEPS: usize = 16;
+
+/// How many times the green points at folds are visited.
+const ROUNDS: usize = 3;
+
+/// Moves the green points `greens` of the region whose triangles (roof and junction triangles)
+/// are the patch's triangles from `first` on, out of the folds between those triangles.
+pub(crate) fn relax_folds(
+    builder: &mut PatchBuilder,
+    first: usize,
+    spec: &LayerSpec,
+    greens: &[u32],
+) {
+    let triangles: Vec<[u32; 3]> = builder.patch.triangles[first..].to_vec();
+    let mut by_edge: HashMap<(u32, u32), Vec<usize>> = HashMap::new();
+    for (t, tri) in triangles.iter().enumerate() {
+        for k in 0..3 {
+            let (a, b) = (tri[k], tri[(k + 1) % 3]);
+            by_edge.entry((a.min(b), a.max(b))).or_default().push(t);
+        }
+    }
+    let normal = |at: &[DVec3], t: usize| {
+        let [a, b, c] = triangles[t].map(|v| at[v as usize]);
+        (b - a).cross(c - a)
+    };
+    let angle = |at: &[DVec3], pair: &[usize]| -> Option<f64> {
+        let [t1, t2] = pair[..] else { return None };
+        let (n1, n2) = (normal(at, t1), normal(at, t2));
+        Some(PI - n1.cross(n2).length().atan2(n1.dot(n2)))
+    };
+    let fold = FOLD_DEGREES.to_radians();
+    let is_green: std::collections::HashSet<u32> = greens.iter().copied().collect();
+    // Positions of the patch so far, read in place until a fold is found.
+    let current = |b: &PatchBuilder, pair: &[usize]| {
+        let [t1, t2] = pair[..] else { return None };
+        let n = |t: usize| {
+            let [a, b, c] = triangles[t].map(|v| b.patch.vertices[v as usize].position);
+            (b - a).cross(c - a)
+        };
+        let (n1, n2) = (n(t1), n(t2));
+        Some(PI - n1.cross(n2).length().atan2(n1.dot(n2)))
+    };
+    let mut at_folds: Vec<u32> = by_edge
+        .values()
+        .filter(|pair| current(builder, pair).is_some_and(|a| a < fold))
+        .flat_map(|pair| pair.iter().flat_map(|&t| triangles[t]))
+        .filter(|v| is_green.contains(v))
+        .collect();
+    if at_folds.is_empty() {
+        return;
+    }
+    at_folds.sort_unstable();
+    at_folds.dedup();
+    let mut at: Vec<DVec3> = builder.patch.vertices.iter().map(|v| v.position).collect();
+    let mut star: HashMap<u32, Vec<usize>> = HashMap::new();
+    for (t, tri) in triangles.iter().enumerate() {
+        for &v in tri {
+            if is_green.contains(&v) {
+                star.entry(v).or_default().push(t);
+            }
+        }
+    }
+    let dz = spec.z_upper - spec.z_lower;
+    let shift = builder.upper_shift.extend(dz);
+    for _ in 0..ROUNDS {
+        let mut moved = false;
+        for &v in &at_folds {
+            let Some(around) = star.get(&v) else { continue };
+            // The region's edges whose dihedral angle depends on v: those of its triangles.
+            let mut edges: Vec<(u32, u32)> = around
+                .iter()
+                .flat_map(|&t| {
+                    let tri = triangles[t];
+                    (0..3).map(move |k| {
+                        let (a, b) = (tri[k], tri[(k + 1) % 3]);
+                        (a.min(b), a.max(b))
+                    })
+                })
+                .collect();
+            edges.sort_unstable();
+            edges.dedup();
+            let smallest = |at: &[DVec3]| {
+                edges
+                    .iter()
+                    .filter_map(|e| angle(at, &by_edge[e]))
+                    .fold(PI, f64::min)
+            };
+            let here = at[v as usize];
+            let h = (here.z - spec.z_lower) / dz;
+            let mut best = (smallest(&at), here);
+            for k in 1..HEIGHT_STEPS {
+                let candidate = here + (k as f64 / HEIGHT_STEPS as f64 - h) * shift;
+                at[v as usize] = candidate;
+                let score = smallest(&at);
+                if score > best.0 {
+                    best = (score, candidate);
+                }
+            }
+            at[v as usize] = best.1;
+            moved |= best.1 != here;
+        }
+        if !moved {
+            break;
+        }
+    }
+    for &v in &at_folds {
+        builder.patch.vertices[v as usize].position = at[v as usize];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::PatchVertex;
+    use strata_core::VertexClass;
+
+    fn smallest_internal_dihedral(builder: &PatchBuilder) -> f64 {
+        let triangles = &builder.patch.triangles;
+        let mut by_edge: HashMap<(u32, u32), Vec<usize>> = HashMap::new();
+        for (t, tri) in triangles.iter().enumerate() {
+            for k in 0..3 {
+                let (a, b) = (tri[k], tri[(k + 1) % 3]);
+                by_edge.entry((a.min(b), a.max(b))).or_default().push(t);
+            }
+        }
+        by_edge
+            .values()
+            .filter(|pair| pair.len() == 2)
+            .map(|pair| crate::dihedral(&builder.patch, pair[0], pair[1]))
+            .fold(PI, f64::min)
+            .to_degrees()
+    }
+
+    #[test]
+    fn the_green_points_of_a_knife_edge_ridge_are_moved_out_of_their_fold() {
+        // A strip 0.1 wide at z = 0 whose two green points on its midline both sit at 0.9:
+        // a knife-edge ridge, its two sides nearly vertical and back to back.
+        let vertex = |x: f64, y: f64, z: f64, class| PatchVertex {
+            key: None,
+            position: DVec3::new(x, y, z),
+            class,
+        };
+        let mut builder = PatchBuilder::default();
+        builder.upper_shift = glam::DVec2::new(0.03, -0.02);
+        let c = VertexClass::Contour;
+        let s = VertexClass::Steiner;
+        let sheared = |x: f64, y: f64, h: f64| vertex(x + 0.03 * h, y - 0.02 * h, h, s);
+        builder.patch.vertices = vec![
+            vertex(0.0, 0.0, 0.0, c),
+            vertex(1.0, 0.0, 0.0, c),
+            vertex(1.0, 0.1, 0.0, c),
+            vertex(0.0, 0.1, 0.0, c),
+            sheared(0.3, 0.05, 0.9),
+            sheared(0.7, 0.05, 0.9),
+        ];
+        builder.patch.triangles = vec![
+            [0, 1, 5],
+            [0, 5, 4],
+            [1, 2, 5],
+            [2, 3, 4],
+            [2, 4, 5],
+            [3, 0, 4],
+        ];
+        let spec = LayerSpec {
+            z_lower: 0.0,
+            z_upper: 1.0,
+            lower_slice: Some(0),
+            upper_slice: Some(1),
+        };
+        let before = smallest_internal_dihedral(&builder);
+        assert!(before < FOLD_DEGREES, "the fixture folds ({before}°)");
+        relax_folds(&mut builder, 0, &spec, &[4, 5]);
+        let after = smallest_internal_dihedral(&builder);
+        assert!(after >= FOLD_DEGREES, "{before}° became {after}°");
+        // Moved along the shear only: the shadows in the aligned frame stay where they were.
+        for (v, flat) in [(4usize, (0.3, 0.05)), (5, (0.7, 0.05))] {
+            let p = builder.patch.vertices[v].position;
+            assert!(p.z > 0.0 && p.z < 1.0);
+            let back = (p.x - 0.03 * p.z, p.y + 0.02 * p.z);
+            assert!((back.0 - flat.0).abs() < 1e-12 && (back.1 - flat.1).abs() < 1e-12);
+        }
+    }
+}
