@@ -165,8 +165,10 @@ mod tests {
             position: DVec3::new(x, y, z),
             class,
         };
-        let mut builder = PatchBuilder::default();
-        builder.upper_shift = glam::DVec2::new(0.03, -0.02);
+        let mut builder = PatchBuilder {
+            upper_shift: glam::DVec2::new(0.03, -0.02),
+            ..PatchBuilder::default()
+        };
         let c = VertexClass::Contour;
         let s = VertexClass::Steiner;
         let sheared = |x: f64, y: f64, h: f64| vertex(x + 0.03 * h, y - 0.02 * h, h, s);
