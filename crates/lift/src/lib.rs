@@ -611,15 +611,34 @@ fn lift_region(
         });
         builder.patch.quality.junction_triangles += 1;
     }
-    let greens: Vec<u32> = (0..region.vertices.len())
-        .filter(|&i| region.vertices[i].colour == VertexColour::Green)
-        .map(|i| bottom[i])
-        .collect();
-    // Theorem 3's bound assumes every green point half-way up: `Mid` keeps them there.
-    if options.green_height != GreenHeight::Mid {
+    let sharing = triangles_sharing_lifted_edges(region, &lifted);
+    // Theorem 3's bound assumes every green point half-way up: `Mid` keeps them there. The
+    // relaxation's own search is only paid for where the roof folds.
+    // A dihedral angle below the limit is an angle between the normals above π minus it.
+    let cos_fold = relax::FOLD_DEGREES.to_radians().cos();
+    let folds = sharing.iter().any(|&(t1, t2)| {
+        let normal = |t: u32| {
+            let tri = builder.patch.triangles[first_triangle + t as usize];
+            let [a, b, c] = tri.map(|v| builder.patch.vertices[v as usize].position);
+            (b - a).cross(c - a)
+        };
+        let (n1, n2) = (normal(t1), normal(t2));
+        n1.dot(n2) < -cos_fold * n1.length() * n2.length()
+    });
+    if folds && options.green_height != GreenHeight::Mid {
+        let greens: Vec<u32> = (0..region.vertices.len())
+            .filter(|&i| region.vertices[i].colour == VertexColour::Green)
+            .map(|i| bottom[i])
+            .collect();
         relax::relax_folds(builder, first_triangle, spec, &greens);
     }
-    measure_roof(builder, region, &lifted, first_triangle, spec, id);
+    measure_roof(
+        builder,
+        (region, &lifted, &sharing),
+        first_triangle,
+        spec,
+        id,
+    );
     Ok(())
 }
 
@@ -790,13 +809,12 @@ fn contour_copy(
 /// vertices) and the roof volume.
 fn measure_roof(
     builder: &mut PatchBuilder,
-    region: &RegionTriangulation,
-    lifted: &[[u32; 3]],
+    (region, lifted, sharing): (&RegionTriangulation, &[[u32; 3]], &[(u32, u32)]),
     first_triangle: usize,
     spec: &LayerSpec,
     id: RegionId,
 ) {
-    for (t1, t2) in triangles_sharing_lifted_edges(region, lifted) {
+    for &(t1, t2) in sharing {
         let angle = dihedral(
             &builder.patch,
             first_triangle + t1 as usize,

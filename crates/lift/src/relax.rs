@@ -12,7 +12,6 @@
 //! [`HEIGHT_STEPS`] evenly spaced ones, that leaves the largest smallest dihedral angle over
 //! the region's edges around it, when that is larger than where it is.
 
-use std::collections::HashMap;
 use std::f64::consts::PI;
 
 use glam::DVec3;
@@ -20,7 +19,7 @@ use glam::DVec3;
 use crate::{LayerSpec, PatchBuilder};
 
 /// Roof edges sharper than this (degrees) are folds whose green points are moved.
-const FOLD_DEGREES: f64 = 30.0;
+pub(crate) const FOLD_DEGREES: f64 = 30.0;
 
 /// The heights tried for a green point at a fold: k / `HEIGHT_STEPS` for k in 1..`HEIGHT_STEPS`.
 const HEIGHT_STEPS: usize = 16;
@@ -37,99 +36,113 @@ pub(crate) fn relax_folds(
     greens: &[u32],
 ) {
     let triangles: Vec<[u32; 3]> = builder.patch.triangles[first..].to_vec();
-    let mut by_edge: HashMap<(u32, u32), Vec<usize>> = HashMap::new();
+    // The region's edges, sorted, each with its triangle: an edge shared by two triangles is
+    // two consecutive entries.
+    let mut edges: Vec<((u32, u32), u32)> = Vec::with_capacity(3 * triangles.len());
     for (t, tri) in triangles.iter().enumerate() {
         for k in 0..3 {
             let (a, b) = (tri[k], tri[(k + 1) % 3]);
-            by_edge.entry((a.min(b), a.max(b))).or_default().push(t);
+            edges.push(((a.min(b), a.max(b)), t as u32));
         }
     }
-    let normal = |at: &[DVec3], t: usize| {
-        let [a, b, c] = triangles[t].map(|v| at[v as usize]);
+    edges.sort_unstable();
+    let pair_of = |e: (u32, u32)| -> Option<[usize; 2]> {
+        let k = edges.partition_point(|x| x.0 < e);
+        match edges.get(k..k + 2) {
+            Some([x, y]) if x.0 == e && y.0 == e && edges.get(k + 2).is_none_or(|z| z.0 != e) => {
+                Some([x.1 as usize, y.1 as usize])
+            }
+            _ => None,
+        }
+    };
+    let normal = |at: &dyn Fn(u32) -> DVec3, t: usize| {
+        let [a, b, c] = triangles[t].map(at);
         (b - a).cross(c - a)
     };
-    let angle = |at: &[DVec3], pair: &[usize]| -> Option<f64> {
-        let [t1, t2] = pair[..] else { return None };
+    let angle = |at: &dyn Fn(u32) -> DVec3, [t1, t2]: [usize; 2]| {
         let (n1, n2) = (normal(at, t1), normal(at, t2));
-        Some(PI - n1.cross(n2).length().atan2(n1.dot(n2)))
+        PI - n1.cross(n2).length().atan2(n1.dot(n2))
     };
     let fold = FOLD_DEGREES.to_radians();
-    let is_green: std::collections::HashSet<u32> = greens.iter().copied().collect();
-    // Positions of the patch so far, read in place until a fold is found.
-    let current = |b: &PatchBuilder, pair: &[usize]| {
-        let [t1, t2] = pair[..] else { return None };
-        let n = |t: usize| {
-            let [a, b, c] = triangles[t].map(|v| b.patch.vertices[v as usize].position);
-            (b - a).cross(c - a)
-        };
-        let (n1, n2) = (n(t1), n(t2));
-        Some(PI - n1.cross(n2).length().atan2(n1.dot(n2)))
-    };
-    let mut at_folds: Vec<u32> = by_edge
-        .values()
-        .filter(|pair| current(builder, pair).is_some_and(|a| a < fold))
-        .flat_map(|pair| pair.iter().flat_map(|&t| triangles[t]))
-        .filter(|v| is_green.contains(v))
-        .collect();
+    let mut greens = greens.to_vec();
+    greens.sort_unstable();
+    let is_green = |v: u32| greens.binary_search(&v).is_ok();
+    let placed = |v: u32| builder.patch.vertices[v as usize].position;
+    let mut at_folds: Vec<u32> = Vec::new();
+    for w in edges.windows(2) {
+        if w[0].0 == w[1].0
+            && let Some(pair) = pair_of(w[0].0)
+            && angle(&placed, pair) < fold
+        {
+            at_folds.extend(
+                pair.iter()
+                    .flat_map(|&t| triangles[t])
+                    .filter(|&v| is_green(v)),
+            );
+        }
+    }
     if at_folds.is_empty() {
         return;
     }
     at_folds.sort_unstable();
     at_folds.dedup();
-    let mut at: Vec<DVec3> = builder.patch.vertices.iter().map(|v| v.position).collect();
-    let mut star: HashMap<u32, Vec<usize>> = HashMap::new();
-    for (t, tri) in triangles.iter().enumerate() {
-        for &v in tri {
-            if is_green.contains(&v) {
-                star.entry(v).or_default().push(t);
-            }
-        }
-    }
+    // Each moved point's triangles, and the region's positions of the points, moved or not.
+    let mut star: Vec<(u32, usize)> = triangles
+        .iter()
+        .enumerate()
+        .flat_map(|(t, tri)| tri.map(|v| (v, t)))
+        .filter(|(v, _)| at_folds.binary_search(v).is_ok())
+        .collect();
+    star.sort_unstable();
+    let mut moved: Vec<DVec3> = at_folds.iter().map(|&v| placed(v)).collect();
     let dz = spec.z_upper - spec.z_lower;
     let shift = builder.upper_shift.extend(dz);
     for _ in 0..ROUNDS {
-        let mut moved = false;
-        for &v in &at_folds {
-            let Some(around) = star.get(&v) else { continue };
+        let mut changed = false;
+        for (k, &v) in at_folds.iter().enumerate() {
+            let from = star.partition_point(|x| x.0 < v);
+            let to = star.partition_point(|x| x.0 <= v);
             // The region's edges whose dihedral angle depends on v: those of its triangles.
-            let mut edges: Vec<(u32, u32)> = around
+            let mut around: Vec<[usize; 2]> = star[from..to]
                 .iter()
-                .flat_map(|&t| {
+                .flat_map(|&(_, t)| {
                     let tri = triangles[t];
-                    (0..3).map(move |k| {
-                        let (a, b) = (tri[k], tri[(k + 1) % 3]);
+                    (0..3).map(move |i| {
+                        let (a, b) = (tri[i], tri[(i + 1) % 3]);
                         (a.min(b), a.max(b))
                     })
                 })
+                .filter_map(pair_of)
                 .collect();
-            edges.sort_unstable();
-            edges.dedup();
-            let smallest = |at: &[DVec3]| {
-                edges
-                    .iter()
-                    .filter_map(|e| angle(at, &by_edge[e]))
-                    .fold(PI, f64::min)
+            around.sort_unstable();
+            around.dedup();
+            let here = moved[k];
+            let smallest = |moved: &[DVec3]| {
+                let at = |u: u32| match at_folds.binary_search(&u) {
+                    Ok(i) => moved[i],
+                    Err(_) => placed(u),
+                };
+                around.iter().map(|&p| angle(&at, p)).fold(PI, f64::min)
             };
-            let here = at[v as usize];
             let h = (here.z - spec.z_lower) / dz;
-            let mut best = (smallest(&at), here);
-            for k in 1..HEIGHT_STEPS {
-                let candidate = here + (k as f64 / HEIGHT_STEPS as f64 - h) * shift;
-                at[v as usize] = candidate;
-                let score = smallest(&at);
+            let mut best = (smallest(&moved), here);
+            for step in 1..HEIGHT_STEPS {
+                let candidate = here + (step as f64 / HEIGHT_STEPS as f64 - h) * shift;
+                moved[k] = candidate;
+                let score = smallest(&moved);
                 if score > best.0 {
                     best = (score, candidate);
                 }
             }
-            at[v as usize] = best.1;
-            moved |= best.1 != here;
+            moved[k] = best.1;
+            changed |= best.1 != here;
         }
-        if !moved {
+        if !changed {
             break;
         }
     }
-    for &v in &at_folds {
-        builder.patch.vertices[v as usize].position = at[v as usize];
+    for (&v, &p) in at_folds.iter().zip(&moved) {
+        builder.patch.vertices[v as usize].position = p;
     }
 }
 
@@ -137,6 +150,7 @@ pub(crate) fn relax_folds(
 mod tests {
     use super::*;
     use crate::PatchVertex;
+    use std::collections::HashMap;
     use strata_core::VertexClass;
 
     fn smallest_internal_dihedral(builder: &PatchBuilder) -> f64 {

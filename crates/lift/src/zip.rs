@@ -149,7 +149,7 @@ pub(crate) fn zip_lens(region: &ColouredPolygon, dz: f64, max_rung: f64) -> Opti
 const ZIPPER_BAND: usize = 8;
 
 /// Below this smallest angle (degrees) a zipper triangle costs [`best_zipper`] the shortfall.
-const ZIPPER_NEEDLE_DEGREES: f64 = 15.0;
+const ZIPPER_NEEDLE_DEGREES: f64 = 5.0;
 
 /// Below this dihedral angle (degrees) between consecutive zipper triangles, the shortfall
 /// costs [`best_zipper`] as much as a needle's.
@@ -159,7 +159,8 @@ const ZIPPER_FOLD_DEGREES: f64 = 60.0;
 /// rather than one at a time: among the zippers that pass `zip_lens`'s tests (every triangle
 /// but the tips counter-clockwise in the plane, no rung across the lens longer than
 /// `max_rung`, none along a ring edge shared by both contours) and stay within
-/// [`ZIPPER_BAND`] chain vertices of the greedy one, the one with the least total shortfall of
+/// [`ZIPPER_BAND`] chain vertices of the greedy one near its triangles that cost something (and
+/// follow it elsewhere, so a lens without needles or folds costs one pass), the one with the least total shortfall of
 /// its triangles' smallest angles below [`ZIPPER_NEEDLE_DEGREES`] and of the dihedral angles
 /// between consecutive triangles below [`ZIPPER_FOLD_DEGREES`] (dynamic programming over the
 /// rungs). The greedy zipper advances on the shorter rung, which between a chain of short edges
@@ -181,41 +182,62 @@ pub(crate) fn best_zipper(
     let (n, m) = (blue.len() - 1, red.len() - 1);
     let bottom = |k: usize| at(blue[k]).extend(0.0);
     let top = |k: usize| (at(red[k]) + shift).extend(dz);
-    // The band: for each Blue index, the Red indices the greedy zipper visits, widened.
-    let mut band = vec![(usize::MAX, 0usize); n + 1];
+    // Costs are never negative, so a greedy zipper that costs nothing is already the best.
+    let space = |c: &ZipCorner| {
+        let p = at(c.vertex);
+        if c.top {
+            (p + shift).extend(dz)
+        } else {
+            p.extend(0.0)
+        }
+    };
+    let needle = ZIPPER_NEEDLE_DEGREES.to_radians();
+    let fold = ZIPPER_FOLD_DEGREES.to_radians();
+    let in_space = |t: &[ZipCorner; 3]| t.map(|c| space(&c));
+    // The greedy triangles that cost something: a needle, or a fold with the one before.
+    let greedy_space: Vec<[DVec3; 3]> = greedy.iter().map(in_space).collect();
+    let costly: Vec<bool> = (0..greedy.len())
+        .map(|s| {
+            smallest_angle(&greedy_space[s]) < needle
+                || (s > 0 && dihedral(&greedy_space[s - 1], &greedy_space[s]) < fold)
+        })
+        .collect();
+    if !costly.contains(&true) {
+        return greedy.clone();
+    }
+    // The band: for each Blue index, the Red indices the greedy zipper visits; near a costly
+    // triangle (within ZIPPER_BAND rows) widened by the neighbouring rows' and ZIPPER_BAND
+    // more, elsewhere the greedy zipper's own, so the search is paid for where it can help.
+    let mut visited = vec![(usize::MAX, 0usize); n + 1];
+    let mut near_cost = vec![false; n + 1];
     let (mut i, mut j) = (0usize, 0usize);
-    band[0] = (0, 0);
-    for t in greedy {
+    visited[0] = (0, 0);
+    for (s, t) in greedy.iter().enumerate() {
+        if costly[s] {
+            for row in i.saturating_sub(ZIPPER_BAND)..=(i + 1 + ZIPPER_BAND).min(n) {
+                near_cost[row] = true;
+            }
+        }
         if t[1].top {
             j += 1;
         } else {
             i += 1;
         }
-        let (lo, hi) = band[i];
-        band[i] = (lo.min(j), hi.max(j));
+        let (lo, hi) = visited[i];
+        visited[i] = (lo.min(j), hi.max(j));
     }
     if i != n || j != m {
         return greedy.clone();
     }
-    let band: Vec<(usize, usize)> = band
-        .iter()
-        .map(|&(lo, hi)| (lo.saturating_sub(ZIPPER_BAND), (hi + ZIPPER_BAND).min(m)))
-        .collect();
     let band: Vec<(usize, usize)> = (0..=n)
         .map(|i| {
-            // Rows the greedy zipper passes through hold a contiguous range; widen each by its
-            // neighbours' so that moves between rows stay inside.
-            let lo = band[i.saturating_sub(ZIPPER_BAND)..=(i + ZIPPER_BAND).min(n)]
-                .iter()
-                .map(|b| b.0)
-                .min()
-                .unwrap_or(0);
-            let hi = band[i.saturating_sub(ZIPPER_BAND)..=(i + ZIPPER_BAND).min(n)]
-                .iter()
-                .map(|b| b.1)
-                .max()
-                .unwrap_or(m);
-            (lo, hi)
+            if !near_cost[i] {
+                return visited[i];
+            }
+            let rows = &visited[i.saturating_sub(ZIPPER_BAND)..=(i + ZIPPER_BAND).min(n)];
+            let lo = rows.iter().map(|b| b.0).min().unwrap_or(0);
+            let hi = rows.iter().map(|b| b.1).max().unwrap_or(m);
+            (lo.saturating_sub(ZIPPER_BAND), (hi + ZIPPER_BAND).min(m))
         })
         .collect();
     let n_ring = ring.vertices.len();
@@ -464,23 +486,24 @@ mod tests {
     #[test]
     fn the_best_zipper_is_a_valid_zipper_no_worse_than_the_greedy_one() {
         use Colour::{Blue, Red};
-        // Eight short Blue edges along the bottom, two long Red ones back along the top, the
-        // upper slice shifted sideways: the greedy zipper fans the short edges to one corner.
-        let mut points: Vec<(f64, f64)> = (0..=8)
-            .map(|k| (k as f64 * 0.5, -0.02 * (k * (8 - k)) as f64 / 16.0))
+        // Twenty short Blue edges along the bottom, three long Red ones back along the top,
+        // the upper slice three edges' lengths up and shifted sideways: the greedy zipper fans
+        // the short edges to the Red corners in needles.
+        let mut points: Vec<(f64, f64)> = (0..=20)
+            .map(|k| (k as f64 * 0.2, -0.02 * (k * (20 - k)) as f64 / 100.0))
             .collect();
         points.extend([(3.0, 0.15), (1.0, 0.15)]);
-        let mut colours = vec![Blue; 8];
+        let mut colours = vec![Blue; 20];
         colours.extend([Red; 3]);
         let lens = ColouredPolygon {
             outer: ring(&points, &colours),
             holes: Vec::new(),
         };
-        let frame = (1.0, DVec2::new(0.7, 0.0));
+        let frame = (3.0, DVec2::new(1.0, 0.0));
         let greedy = zip_lens(&lens, frame.0, 2.0).expect("a thin lens");
         let best = best_zipper(&lens, frame, 2.0, &greedy);
-        assert_eq!(best.len(), 8 + 3);
-        for k in 0..8 {
+        assert_eq!(best.len(), 20 + 3);
+        for k in 0..20 {
             let bottoms = |t: &[ZipCorner; 3]| {
                 t.iter()
                     .filter(|c| !c.top)
