@@ -805,11 +805,14 @@ fn contour_copy(
     Ok(builder.contour_vertex(slice, z, place, at))
 }
 
+/// Two triangles of a lifted region that share an edge (indices into its lifted triangles).
+type SharedEdge = (u32, u32);
+
 /// Roof-internal dihedral angles (edges where both roof triangles use the same two lifted
-/// vertices) and the roof volume.
+/// vertices, `sharing`) and the roof volume.
 fn measure_roof(
     builder: &mut PatchBuilder,
-    (region, lifted, sharing): (&RegionTriangulation, &[[u32; 3]], &[(u32, u32)]),
+    (region, lifted, sharing): (&RegionTriangulation, &[[u32; 3]], &[SharedEdge]),
     first_triangle: usize,
     spec: &LayerSpec,
     id: RegionId,

@@ -214,9 +214,8 @@ pub(crate) fn best_zipper(
     visited[0] = (0, 0);
     for (s, t) in greedy.iter().enumerate() {
         if costly[s] {
-            for row in i.saturating_sub(ZIPPER_BAND)..=(i + 1 + ZIPPER_BAND).min(n) {
-                near_cost[row] = true;
-            }
+            let rows = i.saturating_sub(ZIPPER_BAND)..=(i + 1 + ZIPPER_BAND).min(n);
+            near_cost[rows].fill(true);
         }
         if t[1].top {
             j += 1;
