@@ -151,6 +151,9 @@ const ZIPPER_BAND: usize = 8;
 /// Below this smallest angle (degrees) a zipper triangle costs [`best_zipper`] the shortfall.
 const ZIPPER_NEEDLE_DEGREES: f64 = 5.0;
 
+/// What a slice spacing of rung length costs [`best_zipper`], in degrees of shortfall.
+const ZIPPER_RUNG_WEIGHT: f64 = 1.0;
+
 /// Below this dihedral angle (degrees) between consecutive zipper triangles, the shortfall
 /// costs [`best_zipper`] as much as a needle's.
 const ZIPPER_FOLD_DEGREES: f64 = 60.0;
@@ -293,7 +296,11 @@ pub(crate) fn best_zipper(
         let fold = previous.map_or(0.0, |p| {
             (ZIPPER_FOLD_DEGREES - dihedral(p, t).to_degrees()).max(0.0)
         });
-        needle + fold
+        // The triangle's perimeter less its chain edge is its two rungs, so over a zipper this
+        // sums every rung (twice, but for the tips'): among zippers of equal shortfall, the one
+        // with the shortest rungs, as the greedy rule seeks, which follows the shape.
+        let perimeter = t[0].distance(t[1]) + t[1].distance(t[2]) + t[2].distance(t[0]);
+        needle + fold + ZIPPER_RUNG_WEIGHT * perimeter / dz
     };
     for i in 0..=n {
         let (lo, hi) = band[i];
@@ -460,7 +467,7 @@ mod tests {
         assert!(zip_lens(&lens, 1.0, 0.05).is_none());
     }
 
-    /// The cost [`best_zipper`] minimises, of any zipper of `lens`.
+    /// The cost [`best_zipper`] minimises (shortfalls and rung lengths), of any zipper of `lens`.
     fn cost(lens: &ColouredPolygon, (dz, shift): (f64, DVec2), zipper: &Zipper) -> f64 {
         let space = |c: &ZipCorner| {
             let p = lens.outer.vertices[c.vertex].position;
@@ -473,7 +480,11 @@ mod tests {
         let triangles: Vec<[DVec3; 3]> = zipper.iter().map(|t| t.map(|c| space(&c))).collect();
         let needles: f64 = triangles
             .iter()
-            .map(|t| (ZIPPER_NEEDLE_DEGREES - smallest_angle(t).to_degrees()).max(0.0))
+            .map(|t| {
+                let perimeter = t[0].distance(t[1]) + t[1].distance(t[2]) + t[2].distance(t[0]);
+                let shortfall = (ZIPPER_NEEDLE_DEGREES - smallest_angle(t).to_degrees()).max(0.0);
+                shortfall + ZIPPER_RUNG_WEIGHT * perimeter / dz
+            })
             .sum();
         let folds: f64 = triangles
             .windows(2)
