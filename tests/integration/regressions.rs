@@ -292,3 +292,11 @@ fn tiny_self_crossing_contour_at_a_utm_offset_snaps_into_a_self_touching_contour
 fn triangle_under_a_quad_snaps_into_a_self_touching_upper_contour() {
     assert_passes("open/triangle-under-a-quad-snaps-into-a-self-touching-upper-contour.json");
 }
+
+/// Fixed (torture seed 3013372): a closed wall cut into rows at a point where another contour
+/// touches it left that point's vertical edge whole in the junction triangle of the other
+/// contour's region and cut in the wall; such loops keep their plain zipper.
+#[test]
+fn closed_wall_cut_into_rows_where_another_contour_touches_it() {
+    assert_passes("closed-wall-cut-into-rows-where-another-contour-touches-it.json");
+}

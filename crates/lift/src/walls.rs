@@ -55,7 +55,7 @@ pub(crate) fn lift_walls(
         on_upper: on(v.upper, &upper_splits, v.position),
     };
     let runs = chain_runs(&overlay.walls, classify)?;
-    let columns = row_columns(builder, spec, &runs, row_height);
+    let columns = row_columns(builder, spec, (overlay, &runs), row_height);
     for run in &runs {
         zip_run(builder, spec, (lower_slice, upper_slice), run, &columns)?;
     }
@@ -73,13 +73,14 @@ pub(crate) fn lift_walls(
 /// enough that a row is at most `row_height` times as tall as the loop's median contour edge
 /// (at most [`MAX_WALL_ROWS`]), and each run is zipped row by row. Only loops are cut: an edge
 /// at the end of an open wall is shared with a roof or a junction's vertical triangle, which
-/// would have to be cut at the same points. The rows' points divide each edge evenly in space
+/// would have to be cut at the same points, and so is an edge of a loop where another contour
+/// touches it (a region of the layer has a vertex there): such loops are left whole too. The rows' points divide each edge evenly in space
 /// (an edge ending at an upper vertex that the aligned overlay holds on a lower one leans by
 /// that hold, a fraction of an edge, and its points with it).
 fn row_columns(
     builder: &mut PatchBuilder,
     spec: &LayerSpec,
-    runs: &[Vec<RunPoint>],
+    (overlay, runs): (&LayerOverlay, &[Vec<RunPoint>]),
     row_height: f64,
 ) -> HashMap<(u64, u64), Vec<u32>> {
     let mut columns = HashMap::new();
@@ -97,6 +98,7 @@ fn row_columns(
     let dz = spec.z_upper - spec.z_lower;
     let rung = shift.extend(dz).length();
     let mut visited = vec![false; runs.len()];
+    let mut region_points: Option<HashSet<(u64, u64)>> = None;
     for first in 0..runs.len() {
         if visited[first] {
             continue;
@@ -121,6 +123,21 @@ fn row_columns(
             walk.push(next);
         };
         if !closed {
+            continue;
+        }
+        // A region of the layer with a vertex on the loop (another contour touching the
+        // wall's there) holds that vertical edge too, in a junction's vertical triangle: the
+        // loop is left whole.
+        let touched = region_points.get_or_insert_with(|| {
+            overlay
+                .falling
+                .iter()
+                .chain(&overlay.rising)
+                .flat_map(|region| region.rings())
+                .flat_map(|ring| ring.vertices.iter().map(|v| bits(v.position)))
+                .collect::<HashSet<_>>()
+        });
+        if walk.iter().any(|&r| touched.contains(&key(&runs[r][0]))) {
             continue;
         }
         let mut edges: Vec<f64> = walk
