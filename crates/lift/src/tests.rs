@@ -360,26 +360,7 @@ fn identical_squares_make_a_closed_box_of_walls() {
         points: square(0.0, 0.0, 1.0, 1.0),
         splits: vec![],
     };
-    let walls = (0..4)
-        .map(|i| WallPiece {
-            start: boundary_vertex(lower.points[i], &lower, &upper),
-            end: boundary_vertex(lower.points[(i + 1) % 4], &lower, &upper),
-            lower: SegmentRef {
-                ring: 0,
-                segment: i as u32,
-            },
-            upper: SegmentRef {
-                ring: 0,
-                segment: i as u32,
-            },
-        })
-        .collect();
-    let overlay = LayerOverlay {
-        shift: DVec2::ZERO,
-        moved_upper: Vec::new(),
-        walls,
-        ..LayerOverlay::default()
-    };
+    let overlay = walls_only(&lower, &upper);
     let mesh = two_slice_mesh(&lower, &upper, &overlay, &[], &[]);
     let check = check_mesh(&mesh);
     assert!(check.is_valid_solid(), "{check:?}");

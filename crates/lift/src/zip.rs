@@ -30,6 +30,18 @@ pub(crate) struct ZipCorner {
     pub top: bool,
 }
 
+impl ZipCorner {
+    /// The bottom copy of ring vertex `vertex`.
+    fn bottom(vertex: usize) -> ZipCorner {
+        ZipCorner { vertex, top: false }
+    }
+
+    /// The top copy of ring vertex `vertex`.
+    fn top(vertex: usize) -> ZipCorner {
+        ZipCorner { vertex, top: true }
+    }
+}
+
 /// The zipper of a lens, as triangles in the orientation of the region's ring (counter-
 /// clockwise in the plane for the non-vertical ones).
 pub(crate) type Zipper = Vec<[ZipCorner; 3]>;
@@ -82,14 +94,8 @@ pub(crate) fn zip_lens(region: &ColouredPolygon, dz: f64, max_rung: f64) -> Opti
     };
     let mut zipper = Vec::with_capacity(n + m);
     let (mut i, mut j) = (0usize, 0usize);
-    let bottom = |k: usize| ZipCorner {
-        vertex: blue[k],
-        top: false,
-    };
-    let top = |k: usize| ZipCorner {
-        vertex: red[k],
-        top: true,
-    };
+    let bottom = |k: usize| ZipCorner::bottom(blue[k]);
+    let top = |k: usize| ZipCorner::top(red[k]);
     while i < n || j < m {
         // Advancing Blue makes the triangle (B_i, B_i+1, R_j), advancing Red (B_i, R_j+1, R_j);
         // both counter-clockwise in the plane for a lens (the Red chain runs against the ring).
@@ -363,14 +369,8 @@ pub(crate) fn best_zipper(
     let (mut i, mut j) = (0usize, 0usize);
     let mut zipper = Vec::with_capacity(moves.len());
     for along_red in moves {
-        let b = |k: usize| ZipCorner {
-            vertex: blue[k],
-            top: false,
-        };
-        let r = |k: usize| ZipCorner {
-            vertex: red[k],
-            top: true,
-        };
+        let b = |k: usize| ZipCorner::bottom(blue[k]);
+        let r = |k: usize| ZipCorner::top(red[k]);
         if along_red {
             zipper.push([b(i), r(j + 1), r(j)]);
             j += 1;
