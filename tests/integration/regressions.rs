@@ -300,3 +300,11 @@ fn triangle_under_a_quad_snaps_into_a_self_touching_upper_contour() {
 fn closed_wall_cut_into_rows_where_another_contour_touches_it() {
     assert_passes("closed-wall-cut-into-rows-where-another-contour-touches-it.json");
 }
+
+/// Fixed (torture seed 3048934): a closed wall's row points were placed on the line to an upper
+/// vertex the aligned overlay holds, in space, so the wall leaned in the aligned frame and its
+/// shadows no longer cancelled; they now lie on the edge's line in that frame, sheared back.
+#[test]
+fn closed_wall_rows_follow_the_aligned_frame_past_a_held_vertex() {
+    assert_passes("closed-wall-rows-follow-the-aligned-frame-past-a-held-vertex.json");
+}

@@ -74,9 +74,10 @@ pub(crate) fn lift_walls(
 /// (at most [`MAX_WALL_ROWS`]), and each run is zipped row by row. Only loops are cut: an edge
 /// at the end of an open wall is shared with a roof or a junction's vertical triangle, which
 /// would have to be cut at the same points, and so is an edge of a loop where another contour
-/// touches it (a region of the layer has a vertex there): such loops are left whole too. The rows' points divide each edge evenly in space
-/// (an edge ending at an upper vertex that the aligned overlay holds on a lower one leans by
-/// that hold, a fraction of an edge, and its points with it).
+/// touches it (a region of the layer has a vertex there): such loops are left whole too. The
+/// rows' points divide each edge evenly in the aligned frame and are sheared back like every
+/// Steiner point, so the wall stays vertical in that frame (an upper vertex the aligned overlay
+/// holds on a lower one is on the edge's line there).
 fn row_columns(
     builder: &mut PatchBuilder,
     spec: &LayerSpec,
@@ -161,13 +162,15 @@ fn row_columns(
             continue;
         }
         for &r in &walk {
-            let foot = &runs[r][0].vertex;
-            let bottom = foot.position.extend(spec.z_lower);
-            let top = builder
-                .upper_world(foot.upper, foot.position)
-                .extend(spec.z_upper);
+            // On the edge's line in the aligned frame, sheared like every Steiner point: an
+            // upper vertex the aligned overlay holds on this lower one lies on that line there
+            // (its place in space, where the input has it, is off it by the hold).
+            let foot = runs[r][0].vertex.position;
             let points = (1..rows)
-                .map(|m| builder.steiner_vertex(bottom.lerp(top, m as f64 / rows as f64)))
+                .map(|m| {
+                    let t = m as f64 / rows as f64;
+                    builder.steiner_vertex((foot + t * shift).extend(spec.z_lower + t * dz))
+                })
                 .collect();
             columns.insert(key(&runs[r][0]), points);
         }
