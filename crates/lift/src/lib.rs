@@ -40,6 +40,7 @@
 mod assemble;
 mod fan;
 mod field;
+mod flip;
 mod heights;
 mod relax;
 mod sheets;
@@ -611,7 +612,8 @@ fn lift_region(
         });
         builder.patch.quality.junction_triangles += 1;
     }
-    let sharing = triangles_sharing_lifted_edges(region, &lifted);
+    let mut corners: Vec<[u32; 3]> = region.triangles.iter().map(|t| t.vertices).collect();
+    let mut sharing = triangles_sharing_lifted_edges(region.vertices.len(), &corners, &lifted);
     // Theorem 3's bound assumes every green point half-way up: `Mid` keeps them there. The
     // relaxation's own search is only paid for where the roof folds.
     // A dihedral angle below the limit is an angle between the normals above π minus it.
@@ -625,16 +627,30 @@ fn lift_region(
         let (n1, n2) = (normal(t1), normal(t2));
         n1.dot(n2) < -cos_fold * n1.length() * n2.length()
     });
-    if folds && options.green_height != GreenHeight::Mid {
+    if options.green_height != GreenHeight::Mid {
         let greens: Vec<u32> = (0..region.vertices.len())
             .filter(|&i| region.vertices[i].colour == VertexColour::Green)
             .map(|i| bottom[i])
             .collect();
-        relax::relax_folds(builder, first_triangle, spec, &greens);
+        if folds {
+            relax::relax_folds(builder, first_triangle, spec, &greens);
+        }
+        let roof = flip::Roof {
+            region,
+            corners: &mut corners,
+            lifted: &mut lifted,
+            sharing: &sharing,
+            first: first_triangle,
+            rising: id.rising,
+        };
+        if flip::flip_folds(builder, roof) {
+            relax::relax_folds(builder, first_triangle, spec, &greens);
+            sharing = triangles_sharing_lifted_edges(region.vertices.len(), &corners, &lifted);
+        }
     }
     measure_roof(
         builder,
-        (region, &lifted, &sharing),
+        (region, &corners, &lifted, &sharing),
         first_triangle,
         spec,
         id,
@@ -812,7 +828,12 @@ type SharedEdge = (u32, u32);
 /// vertices, `sharing`) and the roof volume.
 fn measure_roof(
     builder: &mut PatchBuilder,
-    (region, lifted, sharing): (&RegionTriangulation, &[[u32; 3]], &[SharedEdge]),
+    (region, corners, lifted, sharing): (
+        &RegionTriangulation,
+        &[[u32; 3]],
+        &[[u32; 3]],
+        &[SharedEdge],
+    ),
     first_triangle: usize,
     spec: &LayerSpec,
     id: RegionId,
@@ -828,8 +849,8 @@ fn measure_roof(
         quality.roof_internal_dihedral_sum += angle;
         quality.roof_internal_min_dihedral = quality.roof_internal_min_dihedral.min(angle);
     }
-    for (t, tri) in region.triangles.iter().enumerate() {
-        let [a, b, c] = tri.vertices.map(|v| region.vertices[v as usize].position);
+    for (t, tri) in corners.iter().enumerate() {
+        let [a, b, c] = tri.map(|v| region.vertices[v as usize].position);
         let area = (b - a).perp_dot(c - a) / 2.0;
         let mean_z = lifted[t]
             .iter()
@@ -845,8 +866,8 @@ fn measure_roof(
     }
 }
 
-/// The pairs of triangles of `region` whose lifted copies (`lifted`) share an edge, in order of
-/// the edge's smaller region vertex.
+/// The pairs of a region's triangles (`corners`, by region vertex) whose lifted copies
+/// (`lifted`) share an edge, in order of the edge's smaller region vertex.
 ///
 /// Every triangle edge is bucketed under its smaller region vertex (a counting sort over the
 /// region's vertices, where sorting all edges at once was a third of the lift stage) and paired
@@ -854,27 +875,28 @@ fn measure_roof(
 /// since distinct region vertices lift to distinct vertices; a shared region edge whose ends
 /// were lifted to different copies (a junction's top and bottom) is not shared when lifted.
 fn triangles_sharing_lifted_edges(
-    region: &RegionTriangulation,
+    vertex_count: usize,
+    corners: &[[u32; 3]],
     lifted: &[[u32; 3]],
 ) -> Vec<(u32, u32)> {
     let edge = |t: usize, i: usize| {
-        let tri = region.triangles[t].vertices;
+        let tri = corners[t];
         let (a, b) = (tri[i], tri[(i + 1) % 3]);
         (a.min(b), a.max(b))
     };
-    let mut bucket_start = vec![0u32; region.vertices.len() + 1];
-    for t in 0..region.triangles.len() {
+    let mut bucket_start = vec![0u32; vertex_count + 1];
+    for t in 0..corners.len() {
         for i in 0..3 {
             bucket_start[edge(t, i).0 as usize + 1] += 1;
         }
     }
-    for v in 0..region.vertices.len() {
+    for v in 0..vertex_count {
         bucket_start[v + 1] += bucket_start[v];
     }
     // (larger vertex, triangle, corner the edge starts at), bucket after bucket.
-    let mut slots = vec![(0u32, 0u32, 0u8); region.triangles.len() * 3];
+    let mut slots = vec![(0u32, 0u32, 0u8); corners.len() * 3];
     let mut next = bucket_start.clone();
-    for t in 0..region.triangles.len() {
+    for t in 0..corners.len() {
         for i in 0..3 {
             let (low, high) = edge(t, i);
             slots[next[low as usize] as usize] = (high, t as u32, i as u8);
@@ -886,8 +908,8 @@ fn triangles_sharing_lifted_edges(
         let (a, b) = (tri[i as usize], tri[(i as usize + 1) % 3]);
         (a.min(b), a.max(b))
     };
-    let mut pairs = Vec::with_capacity(region.triangles.len() * 3 / 2);
-    for v in 0..region.vertices.len() {
+    let mut pairs = Vec::with_capacity(corners.len() * 3 / 2);
+    for v in 0..vertex_count {
         let bucket = &mut slots[bucket_start[v] as usize..bucket_start[v + 1] as usize];
         // Buckets are small but a fan can make one large: sort it rather than compare all pairs.
         bucket.sort_unstable();

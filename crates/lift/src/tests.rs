@@ -689,7 +689,9 @@ fn triangles_sharing_lifted_edges_match_a_pairwise_search() {
         }
     }
     for lifted in [same, copies] {
-        let mut found = super::triangles_sharing_lifted_edges(&fan, &lifted);
+        let corners: Vec<[u32; 3]> = fan.triangles.iter().map(|t| t.vertices).collect();
+        let mut found =
+            super::triangles_sharing_lifted_edges(fan.vertices.len(), &corners, &lifted);
         found.sort_unstable();
         let expected = brute_force(&lifted);
         assert!(!expected.is_empty());

@@ -1,0 +1,336 @@
+//! Roof edges flipped out of folds.
+//!
+//! Moving green points ([`relax`](crate::relax)) cannot open every fold: where a thin region's
+//! triangulation has two needles side by side (two green points a hundredth of a spacing apart
+//! and a contour point far away, the contour point of the other slice nearly on the line
+//! through them), their normals are ill-conditioned and any height leaves them almost back to
+//! back. Their common edge is the wrong diagonal of the quadrilateral the two triangles make.
+//!
+//! A region's roof is a graph over its 2D triangulation (in the aligned frame, sheared back),
+//! so flipping an internal edge of that triangulation whose quadrilateral is strictly convex
+//! (exact `orient2d` on the region's own positions) keeps the roof a graph over the same
+//! region: the layer's shadow tiling, the region's boundary and everything outside the region
+//! stay as they were. Two more conditions keep the colour constraints the lift relies on:
+//! the new edge has a green end (so neither new triangle lies in a slice plane), and no corner
+//! of the quadrilateral is a junction (whose two copies are chosen per triangle, wedge by
+//! wedge). A fold edge is flipped when that raises the smallest dihedral angle over the five
+//! edges the flip touches.
+
+use std::f64::consts::PI;
+
+use strata_core::{RegionTriangulation, VertexColour, orient2d};
+
+use crate::PatchBuilder;
+use crate::relax::FOLD_DEGREES;
+
+/// Triangles with an angle below this (degrees) are needles whose edges may be flipped.
+const NEEDLE_DEGREES: f64 = 5.0;
+
+/// How many times the region's fold edges are visited.
+const ROUNDS: usize = 4;
+
+/// One region's roof as it is being flipped: its triangles by region vertex (counter-clockwise
+/// in 2D) and by patch vertex, in the same order, from patch triangle `first` on, and the pairs
+/// of them that share a lifted edge.
+pub(crate) struct Roof<'a> {
+    pub(crate) region: &'a RegionTriangulation,
+    pub(crate) corners: &'a mut [[u32; 3]],
+    pub(crate) lifted: &'a mut [[u32; 3]],
+    pub(crate) sharing: &'a [(u32, u32)],
+    pub(crate) first: usize,
+    /// Rising roofs are written to the patch reversed.
+    pub(crate) rising: bool,
+}
+
+/// No triangle across this edge (it is on the region's boundary, or its ends were lifted to
+/// different copies).
+const NONE: u32 = u32::MAX;
+
+/// Flips the internal edges of `roof` at folds (dihedral angle below [`FOLD_DEGREES`]) or next
+/// to needles (an angle below [`NEEDLE_DEGREES`]) where that raises the smallest dihedral angle
+/// over the five edges the flip touches (up to [`FOLD_DEGREES`]), or keeps it and raises the
+/// smaller angle of the two triangles (see the module documentation). Returns whether any edge
+/// was flipped.
+pub(crate) fn flip_folds(builder: &mut PatchBuilder, roof: Roof<'_>) -> bool {
+    let Roof {
+        region,
+        corners,
+        lifted,
+        sharing,
+        first,
+        rising,
+    } = roof;
+    let (fold, needle) = (FOLD_DEGREES.to_radians(), NEEDLE_DEGREES.to_radians());
+    let position = |builder: &PatchBuilder, v: u32| builder.patch.vertices[v as usize].position;
+    let dihedral = |builder: &PatchBuilder, a: [u32; 3], b: [u32; 3]| {
+        let normal = |t: [u32; 3]| {
+            let [p, q, r] = t.map(|v| position(builder, v));
+            (q - p).cross(r - p)
+        };
+        let (n1, n2) = (normal(a), normal(b));
+        PI - n1.cross(n2).length().atan2(n1.dot(n2))
+    };
+    let worth_a_look = |builder: &PatchBuilder, t1: [u32; 3], t2: [u32; 3]| {
+        dihedral(builder, t1, t2) < fold
+            || smallest_angle(builder, t1).min(smallest_angle(builder, t2)) < needle
+    };
+    if !sharing
+        .iter()
+        .any(|&(t1, t2)| worth_a_look(builder, lifted[t1 as usize], lifted[t2 as usize]))
+    {
+        return false;
+    }
+    // neighbours[t][i]: the triangle across edge i (corner i to corner i + 1) of triangle t.
+    let edge_of = |t: u32, other: u32| -> Option<usize> {
+        let (a, b) = (corners[t as usize], corners[other as usize]);
+        (0..3).find(|&i| b.contains(&a[i]) && b.contains(&a[(i + 1) % 3]))
+    };
+    let mut neighbours = vec![[NONE; 3]; corners.len()];
+    for &(t1, t2) in sharing {
+        if let (Some(i), Some(j)) = (edge_of(t1, t2), edge_of(t2, t1)) {
+            neighbours[t1 as usize][i] = t2;
+            neighbours[t2 as usize][j] = t1;
+        }
+    }
+    let colour = |v: u32| region.vertices[v as usize].colour;
+    let at = |v: u32| region.vertices[v as usize].position;
+    let mut flipped = false;
+    for _ in 0..ROUNDS {
+        let mut changed = false;
+        for t1 in 0..corners.len() as u32 {
+            for i in 0..3 {
+                let t2 = neighbours[t1 as usize][i];
+                if t2 == NONE || t2 < t1 {
+                    continue;
+                }
+                let (old1, old2) = (lifted[t1 as usize], lifted[t2 as usize]);
+                if !worth_a_look(builder, old1, old2) {
+                    continue;
+                }
+                // t1 = (a, b, c) from corner i; t2 = (b, a, d) from its corner j.
+                let c1 = corners[t1 as usize];
+                let (a, b, c) = (c1[i], c1[(i + 1) % 3], c1[(i + 2) % 3]);
+                let Some(j) = neighbours[t2 as usize].iter().position(|&n| n == t1) else {
+                    continue;
+                };
+                let d = corners[t2 as usize][(j + 2) % 3];
+                if [a, b, c, d]
+                    .iter()
+                    .any(|&v| colour(v) == VertexColour::Junction)
+                    || (colour(c) != VertexColour::Green && colour(d) != VertexColour::Green)
+                    || orient2d(at(c), at(a), at(d)) <= 0.0
+                    || orient2d(at(d), at(b), at(c)) <= 0.0
+                {
+                    continue;
+                }
+                let (la, lb, lc) = (old1[i], old1[(i + 1) % 3], old1[(i + 2) % 3]);
+                let ld = old2[(j + 2) % 3];
+                let (new1, new2) = ([lc, la, ld], [ld, lb, lc]);
+                let n_bc = neighbours[t1 as usize][(i + 1) % 3];
+                let n_ca = neighbours[t1 as usize][(i + 2) % 3];
+                let n_ad = neighbours[t2 as usize][(j + 1) % 3];
+                let n_db = neighbours[t2 as usize][(j + 2) % 3];
+                let across = |builder: &PatchBuilder, t: [u32; 3], n: u32| {
+                    if n == NONE {
+                        PI
+                    } else {
+                        dihedral(builder, t, lifted[n as usize])
+                    }
+                };
+                let before = dihedral(builder, old1, old2)
+                    .min(across(builder, old1, n_bc))
+                    .min(across(builder, old1, n_ca))
+                    .min(across(builder, old2, n_ad))
+                    .min(across(builder, old2, n_db));
+                let after = dihedral(builder, new1, new2)
+                    .min(across(builder, new1, n_ca))
+                    .min(across(builder, new1, n_ad))
+                    .min(across(builder, new2, n_db))
+                    .min(across(builder, new2, n_bc));
+                // Folds first (up to the limit), then the smaller angle of the two triangles.
+                let score = |dihedral: f64, t: [[u32; 3]; 2]| {
+                    (
+                        dihedral.min(fold),
+                        smallest_angle(builder, t[0]).min(smallest_angle(builder, t[1])),
+                    )
+                };
+                if score(after, [new1, new2]) <= score(before, [old1, old2]) {
+                    continue;
+                }
+                corners[t1 as usize] = [c, a, d];
+                corners[t2 as usize] = [d, b, c];
+                lifted[t1 as usize] = new1;
+                lifted[t2 as usize] = new2;
+                neighbours[t1 as usize] = [n_ca, n_ad, t2];
+                neighbours[t2 as usize] = [n_db, n_bc, t1];
+                // Side a–d moved from t2 to t1, side b–c from t1 to t2.
+                for (n, from, to) in [(n_ad, t2, t1), (n_bc, t1, t2)] {
+                    if n != NONE {
+                        for slot in neighbours[n as usize].iter_mut().filter(|s| **s == from) {
+                            *slot = to;
+                        }
+                    }
+                }
+                for (t, tri) in [(t1, new1), (t2, new2)] {
+                    builder.patch.triangles[first + t as usize] = if rising {
+                        [tri[0], tri[2], tri[1]]
+                    } else {
+                        tri
+                    };
+                }
+                changed = true;
+                flipped = true;
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    flipped
+}
+
+/// The smallest angle of a patch triangle, in space.
+fn smallest_angle(builder: &PatchBuilder, tri: [u32; 3]) -> f64 {
+    let p = tri.map(|v| builder.patch.vertices[v as usize].position);
+    (0..3)
+        .map(|i| {
+            let (u, w) = (p[(i + 1) % 3] - p[i], p[(i + 2) % 3] - p[i]);
+            u.cross(w).length().atan2(u.dot(w))
+        })
+        .fold(PI, f64::min)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::PatchVertex;
+    use glam::{DVec2, DVec3};
+    use strata_core::{RegionTriangle, RegionVertex, StccStats, VertexClass};
+
+    /// The quadrilateral a, d, b, c split by its diagonal a–b into `(a, b, c)` and `(b, a, d)`,
+    /// lifted to the heights given (a, b, c, d in that order), with nothing around it.
+    fn quad(points: [(f64, f64, f64, VertexColour); 4]) -> (RegionTriangulation, PatchBuilder) {
+        let region = RegionTriangulation {
+            vertices: points
+                .iter()
+                .map(|&(x, y, _, colour)| RegionVertex {
+                    position: DVec2::new(x, y),
+                    colour,
+                    lower: None,
+                    upper: None,
+                })
+                .collect(),
+            triangles: [[0, 1, 2], [1, 0, 3]]
+                .into_iter()
+                .map(|vertices| RegionTriangle {
+                    vertices,
+                    boundary: [None; 3],
+                })
+                .collect(),
+            stats: StccStats::default(),
+        };
+        let mut builder = PatchBuilder::default();
+        builder.patch.vertices = points
+            .iter()
+            .map(|&(x, y, z, _)| PatchVertex {
+                key: None,
+                position: DVec3::new(x, y, z),
+                class: VertexClass::Steiner,
+            })
+            .collect();
+        builder.patch.triangles = vec![[0, 1, 2], [1, 0, 3]];
+        (region, builder)
+    }
+
+    fn flip(region: &RegionTriangulation, builder: &mut PatchBuilder) -> (bool, Vec<[u32; 3]>) {
+        let mut corners: Vec<[u32; 3]> = region.triangles.iter().map(|t| t.vertices).collect();
+        let mut lifted = corners.clone();
+        let flipped = flip_folds(
+            builder,
+            Roof {
+                region,
+                corners: &mut corners,
+                lifted: &mut lifted,
+                sharing: &[(0, 1)],
+                first: 0,
+                rising: false,
+            },
+        );
+        assert_eq!(
+            lifted, builder.patch.triangles,
+            "the patch follows the roof"
+        );
+        (flipped, corners)
+    }
+
+    fn smallest(builder: &PatchBuilder) -> f64 {
+        let triangles = builder.patch.triangles.clone();
+        triangles
+            .iter()
+            .map(|&t| smallest_angle(builder, t))
+            .fold(PI, f64::min)
+            .to_degrees()
+    }
+
+    #[test]
+    fn a_needle_beside_a_convex_quadrilateral_is_flipped_to_the_other_diagonal() {
+        use VertexColour::{Blue, Green, Red};
+        // c lies a twentieth above the middle of a–b, half-way up: (a, b, c) is a needle.
+        let (region, mut builder) = quad([
+            (0.0, 0.0, 0.0, Blue),
+            (2.0, 0.0, 1.0, Red),
+            (1.0, 0.05, 0.5, Green),
+            (1.0, -1.0, 0.0, Blue),
+        ]);
+        let before = smallest(&builder);
+        assert!(
+            before < NEEDLE_DEGREES,
+            "the fixture has a needle ({before}°)"
+        );
+        let (flipped, corners) = flip(&region, &mut builder);
+        assert!(flipped);
+        assert_eq!(corners, vec![[2, 0, 3], [3, 1, 2]]);
+        let after = smallest(&builder);
+        assert!(after > 20.0, "{before}° became {after}°");
+        // Still counter-clockwise in the plane, tiling the same quadrilateral.
+        let area = |t: [u32; 3]| {
+            let [p, q, r] = t.map(|v| region.vertices[v as usize].position);
+            orient2d(p, q, r)
+        };
+        assert!(corners.iter().all(|&t| area(t) > 0.0));
+        let total: f64 = corners.iter().map(|&t| area(t)).sum();
+        assert!((total - (2.0 * 0.05 + 2.0)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn no_flip_across_a_reflex_corner_without_a_green_end_or_at_a_junction() {
+        use VertexColour::{Blue, Green, Junction, Red};
+        // The same needle, but d beyond b: the quadrilateral is not convex at b.
+        let reflex = [
+            (0.0, 0.0, 0.0, Blue),
+            (2.0, 0.0, 1.0, Red),
+            (1.0, 0.05, 0.5, Green),
+            (2.5, -0.01, 0.0, Blue),
+        ];
+        // Convex, but the new diagonal would join two contour points.
+        let contour_only = [
+            (0.0, 0.0, 0.0, Blue),
+            (2.0, 0.0, 1.0, Red),
+            (1.0, 0.05, 1.0, Red),
+            (1.0, -1.0, 0.0, Blue),
+        ];
+        // Convex, green, but a corner is a junction.
+        let junction = [
+            (0.0, 0.0, 0.0, Junction),
+            (2.0, 0.0, 1.0, Red),
+            (1.0, 0.05, 0.5, Green),
+            (1.0, -1.0, 0.0, Blue),
+        ];
+        for points in [reflex, contour_only, junction] {
+            let (region, mut builder) = quad(points);
+            let (flipped, corners) = flip(&region, &mut builder);
+            assert!(!flipped, "{points:?}");
+            assert_eq!(corners, vec![[0, 1, 2], [1, 0, 3]]);
+        }
+    }
+}
