@@ -6,6 +6,7 @@ mod docs;
 mod fixtures;
 mod fuzz;
 mod heap;
+mod shape;
 mod test;
 mod torture;
 
@@ -78,6 +79,10 @@ fn main() -> ExitCode {
             let rest: Vec<String> = rest.iter().map(|s| s.to_string()).collect();
             ExitCode::from(u8::try_from(bench::run(&rest)).unwrap_or(1))
         }
+        ["shape", rest @ ..] => {
+            let rest: Vec<String> = rest.iter().map(|s| s.to_string()).collect();
+            ExitCode::from(u8::try_from(shape::run(&rest)).unwrap_or(1))
+        }
         ["test", rest @ ..] => {
             let rest: Vec<String> = rest.iter().map(|s| s.to_string()).collect();
             ExitCode::from(u8::try_from(test::run(&repo_root(), &rest)).unwrap_or(1))
@@ -136,6 +141,6 @@ fn fixtures_dir() -> PathBuf {
 
 fn print_help() {
     println!(
-        "cargo xtask <task>\n\ntasks:\n  help                this list\n  accuracy [--only fixtures|families] [--family NAME] [--itk auto|off|PYTHON] [--markdown FILE] [build options]\n                      leave-one-slice-out accuracy against shape-based interpolation, nearest slice and ITK\n  test                the whole suite: cargo test --workspace, then the Python package's pytest suite\n                      (a virtualenv in target/python-venv; the release CLI for the byte-equality tests)\n  bench [--sizes 10k,30k,100k,300k,1M] [--threads N] [--repeat R] [--optimise] [--shapes blob,branch]\n                      whole-pipeline timings, peak heap and growth exponents on synthetic stacks\n  fixtures            regenerate fixtures/*.json and fixtures/bad/ from xtask/src/fixtures.rs\n  fixtures --check    fail if the committed fixtures differ from what the generator makes\n  docs                regenerate the README pictures in docs/images/ from xtask/src/docs.rs\n  docs --check        fail if the committed pictures differ from what the generator makes\n  fuzz --seconds T    run the fuzz targets (readers, whole pipeline) [--engine auto|libfuzzer|replay] [--target NAME]\n  torture --cases N --seed S [--size K] [--optimise] [--jobs J] [--timeout SECS] [--out DIR] [--no-shrink]\n                      the whole pipeline on generated hard stacks, failures shrunk\n  torture --replay FILE [--caps flat|tent] [--optimise]\n                      replay one stack (a shrunk failure)"
+        "cargo xtask <task>\n\ntasks:\n  help                this list\n  accuracy [--only fixtures|families] [--family NAME] [--itk auto|off|PYTHON] [--markdown FILE] [build options]\n                      leave-one-slice-out accuracy against shape-based interpolation, nearest slice and ITK\n  shape [--seeds N] [--seed S]\n                      needles and folds of the default build on the generated families (10 seeds: 510 stacks)\n  test                the whole suite: cargo test --workspace, then the Python package's pytest suite\n                      (a virtualenv in target/python-venv; the release CLI for the byte-equality tests)\n  bench [--sizes 10k,30k,100k,300k,1M] [--threads N] [--repeat R] [--optimise] [--shapes blob,branch]\n                      whole-pipeline timings, peak heap and growth exponents on synthetic stacks\n  fixtures            regenerate fixtures/*.json and fixtures/bad/ from xtask/src/fixtures.rs\n  fixtures --check    fail if the committed fixtures differ from what the generator makes\n  docs                regenerate the README pictures in docs/images/ from xtask/src/docs.rs\n  docs --check        fail if the committed pictures differ from what the generator makes\n  fuzz --seconds T    run the fuzz targets (readers, whole pipeline) [--engine auto|libfuzzer|replay] [--target NAME]\n  torture --cases N --seed S [--size K] [--optimise] [--jobs J] [--timeout SECS] [--out DIR] [--no-shrink]\n                      the whole pipeline on generated hard stacks, failures shrunk\n  torture --replay FILE [--caps flat|tent] [--optimise]\n                      replay one stack (a shrunk failure)"
     );
 }

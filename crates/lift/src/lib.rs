@@ -824,16 +824,20 @@ fn contour_copy(
 /// Two triangles of a lifted region that share an edge (indices into its lifted triangles).
 type SharedEdge = (u32, u32);
 
+/// A region's lifted roof: the region, its triangles by region vertex and by patch vertex (in
+/// the same order), and the pairs of them that share a lifted edge.
+type LiftedRoof<'a> = (
+    &'a RegionTriangulation,
+    &'a [[u32; 3]],
+    &'a [[u32; 3]],
+    &'a [SharedEdge],
+);
+
 /// Roof-internal dihedral angles (edges where both roof triangles use the same two lifted
 /// vertices, `sharing`) and the roof volume.
 fn measure_roof(
     builder: &mut PatchBuilder,
-    (region, corners, lifted, sharing): (
-        &RegionTriangulation,
-        &[[u32; 3]],
-        &[[u32; 3]],
-        &[SharedEdge],
-    ),
+    (region, corners, lifted, sharing): LiftedRoof<'_>,
     first_triangle: usize,
     spec: &LayerSpec,
     id: RegionId,
