@@ -1,4 +1,4 @@
-//! Roof edges flipped out of folds.
+//! Roof edges flipped out of folds and needles.
 //!
 //! Moving green points ([`relax`](crate::relax)) cannot open every fold: where a thin region's
 //! triangulation has two needles side by side (two green points a hundredth of a spacing apart
@@ -14,7 +14,11 @@
 //! the new edge has a green end (so neither new triangle lies in a slice plane), and no corner
 //! of the quadrilateral is a junction (whose two copies are chosen per triangle, wedge by
 //! wedge). A fold edge is flipped when that raises the smallest dihedral angle over the five
-//! edges the flip touches.
+//! edges the flip touches; an edge of a needle (an angle below 5°) when that raises the
+//! smaller angle of its two triangles and leaves none of those five edges sharper than 150° or
+//! than the sharpest of them was (a needle is not traded for a crease: without that rule the
+//! flips made a 53° edge on the hills terrain fixture, whose sharpest edges are otherwise the
+//! 90° ones of its base).
 
 use std::f64::consts::PI;
 
@@ -25,6 +29,10 @@ use crate::relax::FOLD_DEGREES;
 
 /// Triangles with an angle below this (degrees) are needles whose edges may be flipped.
 const NEEDLE_DEGREES: f64 = 5.0;
+
+/// A needle is flipped away only if no edge the flip touches ends up sharper than this
+/// (degrees), or than the sharpest of them was: a needle is not traded for a crease.
+const SMOOTH_DEGREES: f64 = 150.0;
 
 /// How many times the region's fold edges are visited.
 const ROUNDS: usize = 4;
@@ -46,11 +54,11 @@ pub(crate) struct Roof<'a> {
 /// different copies).
 const NONE: u32 = u32::MAX;
 
-/// Flips the internal edges of `roof` at folds (dihedral angle below [`FOLD_DEGREES`]) or next
-/// to needles (an angle below [`NEEDLE_DEGREES`]) where that raises the smallest dihedral angle
-/// over the five edges the flip touches (up to [`FOLD_DEGREES`]), or keeps it and raises the
-/// smaller angle of the two triangles (see the module documentation). Returns whether any edge
-/// was flipped.
+/// Flips the internal edges of `roof` at folds (dihedral angle below [`FOLD_DEGREES`]) where
+/// that raises the smallest dihedral angle over the five edges the flip touches, and next to
+/// needles (an angle below [`NEEDLE_DEGREES`]) where it raises the smaller angle of the two
+/// triangles without making any of those edges sharper than [`SMOOTH_DEGREES`] or than they
+/// were (see the module documentation). Returns whether any edge was flipped.
 pub(crate) fn flip_folds(builder: &mut PatchBuilder, roof: Roof<'_>) -> bool {
     let Roof {
         region,
@@ -61,6 +69,7 @@ pub(crate) fn flip_folds(builder: &mut PatchBuilder, roof: Roof<'_>) -> bool {
         rising,
     } = roof;
     let (fold, needle) = (FOLD_DEGREES.to_radians(), NEEDLE_DEGREES.to_radians());
+    let smooth = SMOOTH_DEGREES.to_radians();
     let position = |builder: &PatchBuilder, v: u32| builder.patch.vertices[v as usize].position;
     let dihedral = |builder: &PatchBuilder, a: [u32; 3], b: [u32; 3]| {
         let normal = |t: [u32; 3]| {
@@ -147,14 +156,18 @@ pub(crate) fn flip_folds(builder: &mut PatchBuilder, roof: Roof<'_>) -> bool {
                     .min(across(builder, new1, n_ad))
                     .min(across(builder, new2, n_db))
                     .min(across(builder, new2, n_bc));
-                // Folds first (up to the limit), then the smaller angle of the two triangles.
-                let score = |dihedral: f64, t: [[u32; 3]; 2]| {
-                    (
-                        dihedral.min(fold),
-                        smallest_angle(builder, t[0]).min(smallest_angle(builder, t[1])),
-                    )
+                // A fold is opened when the flip raises the smallest dihedral angle; a needle
+                // is flipped away only when that angle stays at least as large as it was, or
+                // at least SMOOTH_DEGREES where it was larger.
+                let angle = |t: [[u32; 3]; 2]| {
+                    smallest_angle(builder, t[0]).min(smallest_angle(builder, t[1]))
                 };
-                if score(after, [new1, new2]) <= score(before, [old1, old2]) {
+                let better = if before < fold {
+                    after > before
+                } else {
+                    after >= before.min(smooth) && angle([new1, new2]) > angle([old1, old2])
+                };
+                if !better {
                     continue;
                 }
                 corners[t1 as usize] = [c, a, d];
@@ -207,9 +220,12 @@ mod tests {
     use glam::{DVec2, DVec3};
     use strata_core::{RegionTriangle, RegionVertex, StccStats, VertexClass};
 
-    /// The quadrilateral a, d, b, c split by its diagonal a–b into `(a, b, c)` and `(b, a, d)`,
-    /// lifted to the heights given (a, b, c, d in that order), with nothing around it.
-    fn quad(points: [(f64, f64, f64, VertexColour); 4]) -> (RegionTriangulation, PatchBuilder) {
+    /// Region vertices a, b, c, d, … at the heights given, triangulated by `triangles`
+    /// (counter-clockwise), each lifted to the patch vertices of the same numbers.
+    fn roof(
+        points: &[(f64, f64, f64, VertexColour)],
+        triangles: &[[u32; 3]],
+    ) -> (RegionTriangulation, PatchBuilder) {
         let region = RegionTriangulation {
             vertices: points
                 .iter()
@@ -220,9 +236,9 @@ mod tests {
                     upper: None,
                 })
                 .collect(),
-            triangles: [[0, 1, 2], [1, 0, 3]]
-                .into_iter()
-                .map(|vertices| RegionTriangle {
+            triangles: triangles
+                .iter()
+                .map(|&vertices| RegionTriangle {
                     vertices,
                     boundary: [None; 3],
                 })
@@ -238,11 +254,18 @@ mod tests {
                 class: VertexClass::Steiner,
             })
             .collect();
-        builder.patch.triangles = vec![[0, 1, 2], [1, 0, 3]];
+        builder.patch.triangles = triangles.to_vec();
         (region, builder)
     }
 
-    fn flip(region: &RegionTriangulation, builder: &mut PatchBuilder) -> (bool, Vec<[u32; 3]>) {
+    /// The quadrilateral a, d, b, c split by its diagonal a–b into `(a, b, c)` and `(b, a, d)`.
+    const QUAD: [[u32; 3]; 2] = [[0, 1, 2], [1, 0, 3]];
+
+    fn flip(
+        region: &RegionTriangulation,
+        builder: &mut PatchBuilder,
+        sharing: &[(u32, u32)],
+    ) -> (bool, Vec<[u32; 3]>) {
         let mut corners: Vec<[u32; 3]> = region.triangles.iter().map(|t| t.vertices).collect();
         let mut lifted = corners.clone();
         let flipped = flip_folds(
@@ -251,7 +274,7 @@ mod tests {
                 region,
                 corners: &mut corners,
                 lifted: &mut lifted,
-                sharing: &[(0, 1)],
+                sharing,
                 first: 0,
                 rising: false,
             },
@@ -272,22 +295,23 @@ mod tests {
             .to_degrees()
     }
 
+    /// c lies a twentieth above the middle of a–b, half-way up: (a, b, c) is a needle.
+    const NEEDLE: [(f64, f64, f64, VertexColour); 4] = [
+        (0.0, 0.0, 0.0, VertexColour::Blue),
+        (2.0, 0.0, 1.0, VertexColour::Red),
+        (1.0, 0.05, 0.5, VertexColour::Green),
+        (1.0, -1.0, 0.0, VertexColour::Blue),
+    ];
+
     #[test]
     fn a_needle_beside_a_convex_quadrilateral_is_flipped_to_the_other_diagonal() {
-        use VertexColour::{Blue, Green, Red};
-        // c lies a twentieth above the middle of a–b, half-way up: (a, b, c) is a needle.
-        let (region, mut builder) = quad([
-            (0.0, 0.0, 0.0, Blue),
-            (2.0, 0.0, 1.0, Red),
-            (1.0, 0.05, 0.5, Green),
-            (1.0, -1.0, 0.0, Blue),
-        ]);
+        let (region, mut builder) = roof(&NEEDLE, &QUAD);
         let before = smallest(&builder);
         assert!(
             before < NEEDLE_DEGREES,
             "the fixture has a needle ({before}°)"
         );
-        let (flipped, corners) = flip(&region, &mut builder);
+        let (flipped, corners) = flip(&region, &mut builder, &[(0, 1)]);
         assert!(flipped);
         assert_eq!(corners, vec![[2, 0, 3], [3, 1, 2]]);
         let after = smallest(&builder);
@@ -327,10 +351,22 @@ mod tests {
             (1.0, -1.0, 0.0, Blue),
         ];
         for points in [reflex, contour_only, junction] {
-            let (region, mut builder) = quad(points);
-            let (flipped, corners) = flip(&region, &mut builder);
+            let (region, mut builder) = roof(&points, &QUAD);
+            let (flipped, corners) = flip(&region, &mut builder, &[(0, 1)]);
             assert!(!flipped, "{points:?}");
             assert_eq!(corners, vec![[0, 1, 2], [1, 0, 3]]);
         }
+    }
+
+    #[test]
+    fn a_needle_is_not_traded_for_a_crease_at_a_neighbouring_edge() {
+        // The same needle with a green neighbour e across c–a: the edge c–a is at 155.9° now
+        // (the sharpest of the five) and would be at 135.2° after the flip.
+        let mut points = NEEDLE.to_vec();
+        points.push((1.0, 0.5, 0.3, VertexColour::Green));
+        let (region, mut builder) = roof(&points, &[QUAD[0], QUAD[1], [0, 2, 4]]);
+        let (flipped, corners) = flip(&region, &mut builder, &[(0, 1), (0, 2)]);
+        assert!(!flipped);
+        assert_eq!(corners, vec![QUAD[0], QUAD[1], [0, 2, 4]]);
     }
 }
