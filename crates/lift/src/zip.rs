@@ -164,6 +164,31 @@ const ZIPPER_RUNG_WEIGHT: f64 = 1.0;
 /// costs [`best_zipper`] as much as a needle's.
 const ZIPPER_FOLD_DEGREES: f64 = 60.0;
 
+/// Where corner `c` of a zipper of `region` lies in the layer's sheared space: its lower copy at
+/// height 0, its upper copy moved by the layer's `shift` at height `dz`.
+fn corner_in_space(region: &ColouredPolygon, (dz, shift): (f64, DVec2), c: &ZipCorner) -> DVec3 {
+    let p = region.outer.vertices[c.vertex].position;
+    if c.top {
+        (p + shift).extend(dz)
+    } else {
+        p.extend(0.0)
+    }
+}
+
+/// What [`best_zipper`] pays for triangle `t` (in space) after `previous`: its shortfall below
+/// [`ZIPPER_NEEDLE_DEGREES`], the fold's shortfall below [`ZIPPER_FOLD_DEGREES`], and its rungs.
+fn step_cost(previous: Option<&[DVec3; 3]>, t: &[DVec3; 3], dz: f64) -> f64 {
+    let needle = (ZIPPER_NEEDLE_DEGREES - smallest_angle(t).to_degrees()).max(0.0);
+    let fold = previous.map_or(0.0, |p| {
+        (ZIPPER_FOLD_DEGREES - dihedral(p, t).to_degrees()).max(0.0)
+    });
+    // The triangle's perimeter less its chain edge is its two rungs, so over a zipper this sums
+    // every rung (twice, but for the tips'): among zippers of equal shortfall, the one with the
+    // shortest rungs, as the greedy rule seeks, which follows the shape.
+    let perimeter = t[0].distance(t[1]) + t[1].distance(t[2]) + t[2].distance(t[0]);
+    needle + fold + ZIPPER_RUNG_WEIGHT * perimeter / dz
+}
+
 /// The zipper of a lens that `zip_lens` accepts, with its rungs chosen for the shape in space
 /// rather than one at a time: among the zippers that pass `zip_lens`'s tests (every triangle
 /// but the tips counter-clockwise in the plane, no rung across the lens longer than
@@ -189,17 +214,10 @@ pub(crate) fn best_zipper(
     };
     let at = |i: usize| ring.vertices[i].position;
     let (n, m) = (blue.len() - 1, red.len() - 1);
-    let bottom = |k: usize| at(blue[k]).extend(0.0);
-    let top = |k: usize| (at(red[k]) + shift).extend(dz);
+    let space = |c: &ZipCorner| corner_in_space(region, (dz, shift), c);
+    let bottom = |k: usize| space(&ZipCorner::bottom(blue[k]));
+    let top = |k: usize| space(&ZipCorner::top(red[k]));
     // Costs are never negative, so a greedy zipper that costs nothing is already the best.
-    let space = |c: &ZipCorner| {
-        let p = at(c.vertex);
-        if c.top {
-            (p + shift).extend(dz)
-        } else {
-            p.extend(0.0)
-        }
-    };
     let needle = ZIPPER_NEEDLE_DEGREES.to_radians();
     let fold = ZIPPER_FOLD_DEGREES.to_radians();
     let in_space = |t: &[ZipCorner; 3]| t.map(|c| space(&c));
@@ -297,17 +315,6 @@ pub(crate) fn best_zipper(
         let (lo, hi) = band[i];
         (j >= lo && j <= hi).then(|| j - lo)
     };
-    let step_cost = |previous: Option<&[DVec3; 3]>, t: &[DVec3; 3]| -> f64 {
-        let needle = (ZIPPER_NEEDLE_DEGREES - smallest_angle(t).to_degrees()).max(0.0);
-        let fold = previous.map_or(0.0, |p| {
-            (ZIPPER_FOLD_DEGREES - dihedral(p, t).to_degrees()).max(0.0)
-        });
-        // The triangle's perimeter less its chain edge is its two rungs, so over a zipper this
-        // sums every rung (twice, but for the tips'): among zippers of equal shortfall, the one
-        // with the shortest rungs, as the greedy rule seeks, which follows the shape.
-        let perimeter = t[0].distance(t[1]) + t[1].distance(t[2]) + t[2].distance(t[0]);
-        needle + fold + ZIPPER_RUNG_WEIGHT * perimeter / dz
-    };
     for i in 0..=n {
         let (lo, hi) = band[i];
         for j in lo..=hi {
@@ -327,7 +334,7 @@ pub(crate) fn best_zipper(
                         .collect()
                 };
                 for (cost, previous, before) in candidates {
-                    let total = cost + step_cost(previous.as_ref(), &t);
+                    let total = cost + step_cost(previous.as_ref(), &t, dz);
                     let entry = &mut best[ni][k][usize::from(along_red)];
                     if entry.is_none_or(|e| total < e.cost) {
                         *entry = Some(Best {
@@ -469,28 +476,13 @@ mod tests {
 
     /// The cost [`best_zipper`] minimises (shortfalls and rung lengths), of any zipper of `lens`.
     fn cost(lens: &ColouredPolygon, (dz, shift): (f64, DVec2), zipper: &Zipper) -> f64 {
-        let space = |c: &ZipCorner| {
-            let p = lens.outer.vertices[c.vertex].position;
-            if c.top {
-                (p + shift).extend(dz)
-            } else {
-                p.extend(0.0)
-            }
-        };
-        let triangles: Vec<[DVec3; 3]> = zipper.iter().map(|t| t.map(|c| space(&c))).collect();
-        let needles: f64 = triangles
+        let triangles: Vec<[DVec3; 3]> = zipper
             .iter()
-            .map(|t| {
-                let perimeter = t[0].distance(t[1]) + t[1].distance(t[2]) + t[2].distance(t[0]);
-                let shortfall = (ZIPPER_NEEDLE_DEGREES - smallest_angle(t).to_degrees()).max(0.0);
-                shortfall + ZIPPER_RUNG_WEIGHT * perimeter / dz
-            })
-            .sum();
-        let folds: f64 = triangles
-            .windows(2)
-            .map(|w| (ZIPPER_FOLD_DEGREES - dihedral(&w[0], &w[1]).to_degrees()).max(0.0))
-            .sum();
-        needles + folds
+            .map(|t| t.map(|c| corner_in_space(lens, (dz, shift), &c)))
+            .collect();
+        (0..triangles.len())
+            .map(|s| step_cost(s.checked_sub(1).map(|p| &triangles[p]), &triangles[s], dz))
+            .sum()
     }
 
     #[test]
