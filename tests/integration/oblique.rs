@@ -152,3 +152,46 @@ fn an_object_whose_aligned_layers_never_settle_is_built_without_alignment() {
         "no seed needed the fallback any more: pick new ones"
     );
 }
+
+#[test]
+fn no_fixture_folds_sharper_than_30_degrees_away_from_the_edges_its_input_forces() {
+    let mut checked = 0;
+    for entry in std::fs::read_dir(strata_tests::fixtures_dir()).expect("fixtures/") {
+        let path = entry.expect("an entry").path();
+        if path.extension().and_then(|e| e.to_str()) != Some("json") {
+            continue;
+        }
+        let read = strata::io::read_contours_json(&path).expect("a fixture");
+        let result = reconstruct(&read.stack, &Options::default()).expect("reconstructs");
+        for object in &result.objects {
+            let mesh = &object.report.mesh;
+            assert_eq!(
+                mesh.folds_below_30,
+                0,
+                "{}: {}: folds down to {:.2}°",
+                path.display(),
+                object.name,
+                mesh.min_dihedral_unforced
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked >= 12, "only {checked} fixture objects");
+}
+
+#[test]
+fn flipping_roof_edges_opens_the_folds_of_a_curved_tube() {
+    // Without the flips (moving green points only) this tube had 10 fold edges, down to 2.92°,
+    // where two needles lay side by side across the wrong diagonal.
+    let stack = families::oblique(2027)
+        .into_iter()
+        .find(|s| s.name == "curved-tube/0")
+        .expect("the family has a curved-tube/0");
+    let result = reconstruct(&stack.stack, &Options::default()).expect("reconstructs");
+    let mesh = &result.objects[0].report.mesh;
+    assert_eq!(
+        mesh.folds_below_30, 0,
+        "folds down to {:.2}°",
+        mesh.min_dihedral_unforced
+    );
+}
