@@ -4,7 +4,8 @@
 //! build walls and caps, and weld the layers of one object into a single closed mesh by source
 //! identity, never by distance.
 //!
-//! **Owns:** heights ([`GreenHeight`]), junction copies, wall strips, flat caps, welding
+//! **Owns:** heights ([`GreenHeight`]), fold relaxation and roof edge flips, junction copies,
+//! wall strips, flat caps, welding
 //! ([`MeshAssembler`], and [`assemble_in_parallel`], which makes the same mesh on rayon's
 //! current pool) and the orientation of the output (triangles face out of the solid).
 //! **Must not know:** how overlays or triangulations are computed (it receives `strata-core`
@@ -28,6 +29,9 @@
 //!   that closes into a loop and is far taller than its contour edges is cut into rows of
 //!   Steiner points first ([`LiftOptions::wall_row_height`]), so that it is not a band of
 //!   needles.
+//! - A roof that folds below 30° has its green points moved along the layer's shear line, and
+//!   internal roof edges at folds or needles are flipped where the quadrilateral is convex in
+//!   the plane (the `relax` and `flip` modules): the roof stays a graph over the same region.
 //!
 //! ## Identity
 //! A vertex on a slice's contour is keyed by ([`ContourKey`]) the slice index and its exact
