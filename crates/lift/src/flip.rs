@@ -24,8 +24,11 @@ use std::f64::consts::PI;
 
 use strata_core::{RegionTriangulation, VertexColour, orient2d};
 
+use glam::DVec3;
+
 use crate::PatchBuilder;
 use crate::relax::FOLD_DEGREES;
+use crate::zip;
 
 /// Triangles with an angle below this (degrees) are needles whose edges may be flipped.
 const NEEDLE_DEGREES: f64 = 5.0;
@@ -70,14 +73,8 @@ pub(crate) fn flip_folds(builder: &mut PatchBuilder, roof: Roof<'_>) -> bool {
     } = roof;
     let (fold, needle) = (FOLD_DEGREES.to_radians(), NEEDLE_DEGREES.to_radians());
     let smooth = SMOOTH_DEGREES.to_radians();
-    let position = |builder: &PatchBuilder, v: u32| builder.patch.vertices[v as usize].position;
     let dihedral = |builder: &PatchBuilder, a: [u32; 3], b: [u32; 3]| {
-        let normal = |t: [u32; 3]| {
-            let [p, q, r] = t.map(|v| position(builder, v));
-            (q - p).cross(r - p)
-        };
-        let (n1, n2) = (normal(a), normal(b));
-        PI - n1.cross(n2).length().atan2(n1.dot(n2))
+        zip::dihedral(&corners_in_space(builder, a), &corners_in_space(builder, b))
     };
     let worth_a_look = |builder: &PatchBuilder, t1: [u32; 3], t2: [u32; 3]| {
         dihedral(builder, t1, t2) < fold
@@ -202,15 +199,14 @@ pub(crate) fn flip_folds(builder: &mut PatchBuilder, roof: Roof<'_>) -> bool {
     flipped
 }
 
+/// A patch triangle's corners in space.
+fn corners_in_space(builder: &PatchBuilder, tri: [u32; 3]) -> [DVec3; 3] {
+    tri.map(|v| builder.patch.vertices[v as usize].position)
+}
+
 /// The smallest angle of a patch triangle, in space.
 fn smallest_angle(builder: &PatchBuilder, tri: [u32; 3]) -> f64 {
-    let p = tri.map(|v| builder.patch.vertices[v as usize].position);
-    (0..3)
-        .map(|i| {
-            let (u, w) = (p[(i + 1) % 3] - p[i], p[(i + 2) % 3] - p[i]);
-            u.cross(w).length().atan2(u.dot(w))
-        })
-        .fold(PI, f64::min)
+    zip::smallest_angle(&corners_in_space(builder, tri))
 }
 
 #[cfg(test)]

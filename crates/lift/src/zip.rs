@@ -394,7 +394,7 @@ pub(crate) fn best_zipper(
 }
 
 /// The smallest angle of a triangle in space, radians (0 for a degenerate one).
-fn smallest_angle(t: &[DVec3; 3]) -> f64 {
+pub(crate) fn smallest_angle(t: &[DVec3; 3]) -> f64 {
     (0..3)
         .map(|k| {
             let (u, v) = (t[(k + 1) % 3] - t[k], t[(k + 2) % 3] - t[k]);
@@ -409,7 +409,7 @@ fn smallest_angle(t: &[DVec3; 3]) -> f64 {
 
 /// The dihedral angle between two consistently oriented triangles sharing an edge, radians
 /// (π where they are flat).
-fn dihedral(p: &[DVec3; 3], q: &[DVec3; 3]) -> f64 {
+pub(crate) fn dihedral(p: &[DVec3; 3], q: &[DVec3; 3]) -> f64 {
     let normal = |t: &[DVec3; 3]| (t[1] - t[0]).cross(t[2] - t[0]);
     let (a, b) = (normal(p), normal(q));
     std::f64::consts::PI - a.cross(b).length().atan2(a.dot(b))
