@@ -5,6 +5,8 @@
 
 use std::path::Path;
 
+use rayon::prelude::*;
+
 use strata::core::checks;
 use strata::{Options, reconstruct};
 use strata_tests::families;
@@ -193,5 +195,46 @@ fn flipping_roof_edges_opens_the_folds_of_a_curved_tube() {
         mesh.folds_below_30, 0,
         "folds down to {:.2}°",
         mesh.min_dihedral_unforced
+    );
+}
+
+#[test]
+fn no_generated_stack_folds_sharper_than_30_degrees_but_one_named_sliver() {
+    // The 510 stacks of `cargo xtask shape`. Before green points were removed from folds and
+    // thin regions lifted by distance where that folds less, 23 of them folded (88 edges, down
+    // to 2.98°: curved-tube/5 at seed 2028). The one left: a sliver region between two
+    // junctions whose only interior points are the green ends of both junctions' switches (so
+    // none can be removed), 15.24°.
+    const KNOWN: [&str; 1] = ["curved-tube/6@2027"];
+    let stacks: Vec<(String, families::FamilyStack)> = (2026..2036)
+        .flat_map(|seed| {
+            families::all(seed)
+                .into_iter()
+                .map(move |s| (format!("{}@{seed}", s.name), s))
+        })
+        .collect();
+    assert_eq!(stacks.len(), 510);
+    let folded: Vec<String> = stacks
+        .par_iter()
+        .filter_map(|(name, s)| {
+            let result = reconstruct(&s.stack, &Options::default()).expect("reconstructs");
+            let mesh = &result.objects[0].report.mesh;
+            (mesh.folds_below_30 > 0).then(|| {
+                format!(
+                    "{name}: {} edges, {:.2}°",
+                    mesh.folds_below_30, mesh.min_dihedral_unforced
+                )
+            })
+        })
+        .collect();
+    let unexpected: Vec<&String> = folded
+        .iter()
+        .filter(|f| !KNOWN.iter().any(|k| f.starts_with(&format!("{k}:"))))
+        .collect();
+    assert!(unexpected.is_empty(), "new folds: {unexpected:?}");
+    assert_eq!(
+        folded.len(),
+        KNOWN.len(),
+        "a known fold is gone: {folded:?} (update KNOWN)"
     );
 }

@@ -45,8 +45,8 @@ const ROUNDS: usize = 4;
 /// of them that share a lifted edge.
 pub(crate) struct Roof<'a> {
     pub(crate) region: &'a RegionTriangulation,
-    pub(crate) corners: &'a mut [[u32; 3]],
-    pub(crate) lifted: &'a mut [[u32; 3]],
+    pub(crate) corners: &'a mut Vec<[u32; 3]>,
+    pub(crate) lifted: &'a mut Vec<[u32; 3]>,
     pub(crate) sharing: &'a [(u32, u32)],
     pub(crate) first: usize,
     /// Rising roofs are written to the patch reversed.
@@ -55,7 +55,7 @@ pub(crate) struct Roof<'a> {
 
 /// No triangle across this edge (it is on the region's boundary, or its ends were lifted to
 /// different copies).
-const NONE: u32 = u32::MAX;
+pub(crate) const NONE: u32 = u32::MAX;
 
 /// Flips the internal edges of `roof` at folds (dihedral angle below [`FOLD_DEGREES`]) where
 /// that raises the smallest dihedral angle over the five edges the flip touches, and next to
@@ -86,18 +86,7 @@ pub(crate) fn flip_folds(builder: &mut PatchBuilder, roof: Roof<'_>) -> bool {
     {
         return false;
     }
-    // neighbours[t][i]: the triangle across edge i (corner i to corner i + 1) of triangle t.
-    let edge_of = |t: u32, other: u32| -> Option<usize> {
-        let (a, b) = (corners[t as usize], corners[other as usize]);
-        (0..3).find(|&i| b.contains(&a[i]) && b.contains(&a[(i + 1) % 3]))
-    };
-    let mut neighbours = vec![[NONE; 3]; corners.len()];
-    for &(t1, t2) in sharing {
-        if let (Some(i), Some(j)) = (edge_of(t1, t2), edge_of(t2, t1)) {
-            neighbours[t1 as usize][i] = t2;
-            neighbours[t2 as usize][j] = t1;
-        }
-    }
+    let mut neighbours = neighbour_table(corners, sharing);
     let colour = |v: u32| region.vertices[v as usize].colour;
     let at = |v: u32| region.vertices[v as usize].position;
     let mut flipped = false;
@@ -199,18 +188,35 @@ pub(crate) fn flip_folds(builder: &mut PatchBuilder, roof: Roof<'_>) -> bool {
     flipped
 }
 
+/// `neighbours[t][i]`: the triangle across edge i (corner i to corner i + 1) of triangle t of
+/// `corners`, from the pairs of triangles that share a lifted edge; [`NONE`] where there is none.
+pub(crate) fn neighbour_table(corners: &[[u32; 3]], sharing: &[(u32, u32)]) -> Vec<[u32; 3]> {
+    let edge_of = |t: u32, other: u32| -> Option<usize> {
+        let (a, b) = (corners[t as usize], corners[other as usize]);
+        (0..3).find(|&i| b.contains(&a[i]) && b.contains(&a[(i + 1) % 3]))
+    };
+    let mut neighbours = vec![[NONE; 3]; corners.len()];
+    for &(t1, t2) in sharing {
+        if let (Some(i), Some(j)) = (edge_of(t1, t2), edge_of(t2, t1)) {
+            neighbours[t1 as usize][i] = t2;
+            neighbours[t2 as usize][j] = t1;
+        }
+    }
+    neighbours
+}
+
 /// A patch triangle's corners in space.
-fn corners_in_space(builder: &PatchBuilder, tri: [u32; 3]) -> [DVec3; 3] {
+pub(crate) fn corners_in_space(builder: &PatchBuilder, tri: [u32; 3]) -> [DVec3; 3] {
     tri.map(|v| builder.patch.vertices[v as usize].position)
 }
 
 /// The smallest angle of a patch triangle, in space.
-fn smallest_angle(builder: &PatchBuilder, tri: [u32; 3]) -> f64 {
+pub(crate) fn smallest_angle(builder: &PatchBuilder, tri: [u32; 3]) -> f64 {
     zip::smallest_angle(&corners_in_space(builder, tri))
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::PatchVertex;
     use glam::{DVec2, DVec3};
@@ -218,7 +224,7 @@ mod tests {
 
     /// Region vertices a, b, c, d, … at the heights given, triangulated by `triangles`
     /// (counter-clockwise), each lifted to the patch vertices of the same numbers.
-    fn roof(
+    pub(crate) fn roof(
         points: &[(f64, f64, f64, VertexColour)],
         triangles: &[[u32; 3]],
     ) -> (RegionTriangulation, PatchBuilder) {

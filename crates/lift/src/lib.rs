@@ -47,6 +47,7 @@ mod field;
 mod flip;
 mod heights;
 mod relax;
+mod remove;
 mod sheets;
 mod walls;
 mod zip;
@@ -393,6 +394,8 @@ struct PatchBuilder {
     /// Upper vertices the aligned overlay holds away from their shifted position (see
     /// `LayerOverlay::moved_upper`).
     moved_upper: Vec<strata_core::MovedVertex>,
+    /// Some vertex lost its last triangle (a green point removed from a fold).
+    vertices_unused: bool,
 }
 
 impl PatchBuilder {
@@ -483,7 +486,35 @@ pub fn lift_layer(
         }
     }
     walls::lift_walls(&mut builder, spec, overlay, options.wall_row_height)?;
+    if builder.vertices_unused {
+        drop_unused_vertices(&mut builder.patch);
+    }
     Ok(builder.patch)
+}
+
+/// Drops the patch's vertices that no triangle uses (green points removed from folds, see
+/// the `remove` module), keeping the others in order.
+fn drop_unused_vertices(patch: &mut LayerPatch) {
+    let mut used = vec![false; patch.vertices.len()];
+    for &v in patch.triangles.iter().flatten() {
+        used[v as usize] = true;
+    }
+    let mut index = vec![u32::MAX; patch.vertices.len()];
+    let mut kept = 0u32;
+    for (v, &u) in used.iter().enumerate() {
+        if u {
+            index[v] = kept;
+            kept += 1;
+        }
+    }
+    let mut v = 0;
+    patch.vertices.retain(|_| {
+        v += 1;
+        used[v - 1]
+    });
+    for tri in &mut patch.triangles {
+        *tri = tri.map(|v| index[v as usize]);
+    }
 }
 
 /// Lifts a flat cap: the plain triangulations of one slice's region, at the slice's height,
@@ -651,6 +682,38 @@ fn lift_region(
             relax::relax_folds(builder, first_triangle, spec, &greens);
             sharing = triangles_sharing_lifted_edges(region.vertices.len(), &corners, &lifted);
         }
+        let roof = flip::Roof {
+            region,
+            corners: &mut corners,
+            lifted: &mut lifted,
+            sharing: &sharing,
+            first: first_triangle,
+            rising: id.rising,
+        };
+        if remove::remove_fold_greens(builder, roof) > 0 {
+            builder.vertices_unused = true;
+            sharing = triangles_sharing_lifted_edges(region.vertices.len(), &corners, &lifted);
+        }
+        if options.green_height == GreenHeight::Blend
+            && heights_by_distance_where_they_fold_less(
+                builder,
+                (first_triangle, spec),
+                region,
+                &bottom,
+            )
+        {
+            let roof = flip::Roof {
+                region,
+                corners: &mut corners,
+                lifted: &mut lifted,
+                sharing: &sharing,
+                first: first_triangle,
+                rising: id.rising,
+            };
+            if remove::remove_fold_greens(builder, roof) > 0 {
+                sharing = triangles_sharing_lifted_edges(region.vertices.len(), &corners, &lifted);
+            }
+        }
     }
     measure_roof(
         builder,
@@ -660,6 +723,50 @@ fn lift_region(
         id,
     );
     Ok(())
+}
+
+/// Where a region's roof still folds (a dihedral angle below 30° between its roof and junction
+/// triangles, the patch's from `first` on) after its green points were moved and its edges
+/// flipped, lifts its green points (patch vertices `bottom[i]` of the green region vertices)
+/// to the [`GreenHeight::Distance`] heights `distance` instead, and moves them out of folds
+/// again, when that leaves a larger smallest dihedral angle. Point-by-point heights fold thin
+/// regions whose two sides are far apart in height (a sliver lens a hundredth of a spacing
+/// wide between a contour edge and a chain of the other contour), where a height growing with
+/// the distance from one side is the ribbon between them.
+fn heights_by_distance_where_they_fold_less(
+    builder: &mut PatchBuilder,
+    (first, spec): (usize, &LayerSpec),
+    region: &RegionTriangulation,
+    bottom: &[u32],
+) -> bool {
+    let fold = relax::FOLD_DEGREES.to_radians();
+    let before = relax::smallest_dihedral(builder, first);
+    if before >= fold {
+        return false;
+    }
+    let distance = heights::green_heights(region, GreenHeight::Distance, &|_| None);
+    let greens: Vec<usize> = (0..region.vertices.len())
+        .filter(|&i| region.vertices[i].colour == VertexColour::Green)
+        .collect();
+    let kept: Vec<DVec3> = greens
+        .iter()
+        .map(|&i| builder.patch.vertices[bottom[i] as usize].position)
+        .collect();
+    let dz = spec.z_upper - spec.z_lower;
+    for &i in &greens {
+        let h = distance[i];
+        let at = region.vertices[i].position + h * builder.upper_shift;
+        builder.patch.vertices[bottom[i] as usize].position = at.extend(spec.z_lower + h * dz);
+    }
+    let patch_greens: Vec<u32> = greens.iter().map(|&i| bottom[i]).collect();
+    relax::relax_folds(builder, first, spec, &patch_greens);
+    if relax::smallest_dihedral(builder, first) <= before {
+        for (&i, &p) in greens.iter().zip(&kept) {
+            builder.patch.vertices[bottom[i] as usize].position = p;
+        }
+        return false;
+    }
+    true
 }
 
 /// Lifts a thin lens as the zipper between its chains (see the `zip` module).

@@ -146,6 +146,26 @@ pub(crate) fn relax_folds(
     }
 }
 
+/// The smallest dihedral angle between two of the patch's triangles from `first` on (a
+/// region's roof and junction triangles) that share an edge, radians (π when none do).
+pub(crate) fn smallest_dihedral(builder: &PatchBuilder, first: usize) -> f64 {
+    let triangles = &builder.patch.triangles[first..];
+    let mut edges: Vec<((u32, u32), u32)> = Vec::with_capacity(3 * triangles.len());
+    for (t, tri) in triangles.iter().enumerate() {
+        for k in 0..3 {
+            let (a, b) = (tri[k], tri[(k + 1) % 3]);
+            edges.push(((a.min(b), a.max(b)), t as u32));
+        }
+    }
+    edges.sort_unstable();
+    let at = |t: u32| triangles[t as usize].map(|v| builder.patch.vertices[v as usize].position);
+    edges
+        .windows(2)
+        .filter(|w| w[0].0 == w[1].0)
+        .map(|w| crate::zip::dihedral(&at(w[0].1), &at(w[1].1)))
+        .fold(PI, f64::min)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
