@@ -257,6 +257,7 @@ pub(crate) mod tests {
             })
             .collect();
         builder.patch.triangles = triangles.to_vec();
+        builder.patch.quality.roof_triangles = triangles.len();
         (region, builder)
     }
 

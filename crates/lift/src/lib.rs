@@ -4,7 +4,8 @@
 //! build walls and caps, and weld the layers of one object into a single closed mesh by source
 //! identity, never by distance.
 //!
-//! **Owns:** heights ([`GreenHeight`]), fold relaxation and roof edge flips, junction copies,
+//! **Owns:** heights ([`GreenHeight`]), fold relaxation, roof edge flips and green point
+//! removal, junction copies,
 //! wall strips, flat caps, welding
 //! ([`MeshAssembler`], and [`assemble_in_parallel`], which makes the same mesh on rayon's
 //! current pool) and the orientation of the output (triangles face out of the solid).
@@ -29,9 +30,12 @@
 //!   that closes into a loop and is far taller than its contour edges is cut into rows of
 //!   Steiner points first ([`LiftOptions::wall_row_height`]), so that it is not a band of
 //!   needles.
-//! - A roof that folds below 30° has its green points moved along the layer's shear line, and
+//! - A roof that folds below 30° has its green points moved along the layer's shear line,
 //!   internal roof edges at folds or needles are flipped where the quadrilateral is convex in
-//!   the plane (the `relax` and `flip` modules): the roof stays a graph over the same region.
+//!   the plane, green points at the folds that remain are removed and their holes triangulated
+//!   anew, and a region that still folds is lifted with the `Distance` heights where that folds
+//!   less (the `relax`, `flip` and `remove` modules): the roof stays a graph over the same
+//!   region.
 //!
 //! ## Identity
 //! A vertex on a slice's contour is keyed by ([`ContourKey`]) the slice index and its exact
@@ -711,6 +715,7 @@ fn lift_region(
                 rising: id.rising,
             };
             if remove::remove_fold_greens(builder, roof) > 0 {
+                builder.vertices_unused = true;
                 sharing = triangles_sharing_lifted_edges(region.vertices.len(), &corners, &lifted);
             }
         }
