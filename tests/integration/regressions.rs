@@ -279,18 +279,23 @@ fn collinear_edges_through_a_pinch_snap_into_a_self_touching_contour_with_tent_c
     );
 }
 
+/// Fixed (torture seed 3040086): a star-shaped contour 0.05 across at a UTM offset crossing
+/// itself. Its grid was held at the floor the exact arithmetic needs at coordinates near 1e7
+/// (128 ulps), where snapping pulled two of its pieces onto one grid point; the object's grid
+/// is now chosen in its local frame, at its own resolution.
 #[test]
-#[ignore = "issue: a tiny self-crossing contour at a UTM offset: snapping pulls two of its pieces onto one grid point and rerouting does not separate them (overlay SnapConflict)"]
 fn tiny_self_crossing_contour_at_a_utm_offset_snaps_into_a_self_touching_contour() {
     assert_passes(
-        "open/tiny-self-crossing-contour-at-a-utm-offset-snaps-into-a-self-touching-contour.json",
+        "tiny-self-crossing-contour-at-a-utm-offset-snaps-into-a-self-touching-contour.json",
     );
 }
 
+/// Fixed (torture seed 3047414): a triangle under a quadrilateral, a lower apex 16 grid steps
+/// from an upper pinch, where snap rounding made the upper contour touch itself and rerouting
+/// could not separate it; such an object is overlaid again on a grid twice as coarse.
 #[test]
-#[ignore = "issue: a triangle under a quadrilateral: snapping makes the upper contour touch itself (overlay SnapConflict)"]
 fn triangle_under_a_quad_snaps_into_a_self_touching_upper_contour() {
-    assert_passes("open/triangle-under-a-quad-snaps-into-a-self-touching-upper-contour.json");
+    assert_passes("triangle-under-a-quad-snaps-into-a-self-touching-upper-contour.json");
 }
 
 /// Fixed (torture seed 3013372): a closed wall cut into rows at a point where another contour

@@ -22,25 +22,7 @@ pub struct OpenBug {
 }
 
 /// Every open bug.
-pub const OPEN_BUGS: &[OpenBug] = &[
-    // A star-shaped contour 0.05 across at a UTM offset (833978, 9999123) crossing itself,
-    // under a similar one (torture seed 3040086; 3019968 and 3043886 fail so too): rerouting
-    // through the vertices near the conflict does not separate the two pieces snapping pulls
-    // onto one grid point.
-    OpenBug {
-        fixture: "open/tiny-self-crossing-contour-at-a-utm-offset-snaps-into-a-self-touching-contour.json",
-        class: "error overlay: snapping made the Lower contour touch itself at [N, N], away from its vertices",
-        detail: "",
-        stage: "overlay (snapping)",
-    },
-    // The same on the upper contour: a triangle under a quadrilateral (torture seed 3047414).
-    OpenBug {
-        fixture: "open/triangle-under-a-quad-snaps-into-a-self-touching-upper-contour.json",
-        class: "error overlay: snapping made the Upper contour touch itself at [N, N], away from its vertices",
-        detail: "",
-        stage: "overlay (snapping)",
-    },
-];
+pub const OPEN_BUGS: &[OpenBug] = &[];
 
 /// The open bug whose class `outcome` shows, if any.
 pub fn known(outcome: &Outcome) -> Option<&'static OpenBug> {

@@ -507,6 +507,14 @@ pub fn run(args: &BuildArgs, out: &mut impl Write) -> Result<(), Failure> {
                 object.name
             )?;
         }
+        for object in result.objects.iter().filter(|o| o.report.coarser_grids > 0) {
+            writeln!(
+                out,
+                "  note: {} was built on a grid {}x as coarse (snap rounding made a contour touch itself on the finer one)",
+                object.name,
+                1u32 << object.report.coarser_grids
+            )?;
+        }
         match surface.flatten() {
             Some(check) => print_surface(out, &check, units)?,
             None => print_summary(out, &result, units)?,

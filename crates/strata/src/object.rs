@@ -44,7 +44,41 @@ impl LayerOverlays {
     }
 }
 
+/// How many times an object whose overlay's snap rounding conflicts is overlaid again, each
+/// time on a grid twice as coarse.
+const COARSER_GRIDS: u32 = 2;
+
+/// Reconstructs one object; where snap rounding on its overlay grid makes a contour touch
+/// itself in a way rerouting cannot resolve ([`strata_overlay::OverlayError::SnapConflict`]),
+/// again on a grid twice as coarse (up to [`COARSER_GRIDS`] times), which rounds the
+/// near-coincidences differently; the report says how many times (`coarser_grids`). The mesh
+/// keeps the input's coordinates either way (see `frame`).
 pub(crate) fn reconstruct_object(
+    object: &ContourObject,
+    options: &Options,
+    fallback_spacing: Option<f64>,
+    tick: &(dyn Fn() + Sync),
+) -> StageResult<ObjectReconstruction> {
+    let mut options = std::borrow::Cow::Borrowed(options);
+    let mut coarser = 0;
+    loop {
+        match reconstruct_object_on_its_grid(object, &options, fallback_spacing, tick) {
+            Err((_, StageError::Overlay(strata_overlay::OverlayError::SnapConflict { .. })))
+                if coarser < COARSER_GRIDS && options.overlay.grid_bits > 1 =>
+            {
+                options.to_mut().overlay.grid_bits -= 1;
+                coarser += 1;
+            }
+            Ok(mut built) => {
+                built.report.coarser_grids = coarser;
+                return Ok(built);
+            }
+            failed => return failed,
+        }
+    }
+}
+
+fn reconstruct_object_on_its_grid(
     object: &ContourObject,
     options: &Options,
     fallback_spacing: Option<f64>,
@@ -57,6 +91,7 @@ pub(crate) fn reconstruct_object(
     let input = object;
     let frame = Frame::new(input, choose_grid(input, options)?);
     let local = frame.local_object(input);
+    let frame = frame.with_grid(choose_grid(&local, options)?);
     let object = &local;
     let (grid, slices) = normalise_object_on(object, frame.grid, options)?;
     times.normalise = started.elapsed().as_secs_f64();

@@ -289,6 +289,9 @@ pub struct ObjectReport {
     /// True when the aligned overlays' split points did not settle and the object was overlaid
     /// again without alignment (see `AlignOptions`), so that it still builds.
     pub alignment_dropped: bool,
+    /// How many times the object was overlaid again on a grid twice as coarse because snap
+    /// rounding made a contour touch itself (`OverlayError::SnapConflict`); 0 almost always.
+    pub coarser_grids: u32,
     /// Vertex copies added where the input touches itself, so that each touching sheet is a
     /// manifold of its own.
     pub touching_vertices_split: usize,
@@ -485,6 +488,7 @@ pub(crate) fn object_report(
         steiner_points: layers.iter().map(|l| l.steiner_points).sum::<usize>() + cap_steiner,
         split_rounds,
         alignment_dropped: false,
+        coarser_grids: 0,
         touching_vertices_split: sheets.vertices_split,
         touching_edges: sheets.shared_edges,
         touching_edges_split: sheets.edge_midpoints,
