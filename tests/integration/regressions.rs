@@ -280,9 +280,9 @@ fn collinear_edges_through_a_pinch_snap_into_a_self_touching_contour_with_tent_c
 }
 
 /// Fixed (torture seed 3040086): a star-shaped contour 0.05 across at a UTM offset crossing
-/// itself. Its grid was held at the floor the exact arithmetic needs at coordinates near 1e7
-/// (128 ulps), where snapping pulled two of its pieces onto one grid point; the object's grid
-/// is now chosen in its local frame, at its own resolution.
+/// itself, on a grid held at the floor exact arithmetic needs at coordinates near 1e7 (64 ulps),
+/// where snapping pulled two of its pieces onto one grid point; such an object is built again
+/// on a grid twice as coarse, up to four times (this one: 8 times as coarse).
 #[test]
 fn tiny_self_crossing_contour_at_a_utm_offset_snaps_into_a_self_touching_contour() {
     assert_passes(

@@ -513,25 +513,17 @@ fn input_coordinates(
     }
     for (i, (&p, &f)) in mesh.positions.iter().zip(frame).enumerate() {
         let moved = (p - diag.origin.extend(0.0) - f).abs();
-        // Translating back rounds to the output's own precision, which far from the origin can
-        // be coarser than a small object's grid.
-        let allowed = grid.step.max(ulp(p.x.abs().max(p.y.abs())));
-        if p.z != f.z || moved.max_element() > allowed {
+        if p.z != f.z || moved.max_element() > grid.step {
             v.push(
                 ViolationKind::InputCoordinates,
                 format!(
-                    "vertex {i} was put at {f} in the frame and comes out at {p}: further than a grid step ({}) or the output's precision ({allowed}) from its translation",
+                    "vertex {i} was put at {f} in the frame and comes out at {p}: further than a grid step ({}) from its translation",
                     grid.step
                 ),
             );
             return;
         }
     }
-}
-
-/// The distance from `x` (finite, ≥ 0) to the next larger `f64`.
-fn ulp(x: f64) -> f64 {
-    f64::from_bits(x.to_bits() + 1) - x
 }
 
 /// Every normalised vertex is a mesh vertex at its slice's z, and every contour segment is a

@@ -3,15 +3,10 @@
 //! Every stage runs on the object translated by `−origin` ([`Frame::local_object`]), a coarse
 //! point near its centre, so that the stages' floating-point work (Steiner points, heights,
 //! alignment shears) has the precision of the object's own size, not of its distance from the
-//! origin. The overlay grid is chosen in the frame ([`strata_overlay::choose_grid`] on the
-//! translated object): for an object large against its distance from the origin that is the
-//! grid it has where it is, moved with it (its integer coordinates, and so every topological
-//! decision, are those of the untranslated object, and each of its points translates back
-//! exactly); an object smaller than about 2⁻¹⁶ of its distance from the origin (150 m at
-//! 1e7) gets its own resolution instead of the floor exact arithmetic needs where it is (2⁻⁴⁶
-//! of its largest coordinate, which held a 5 cm contour at a UTM offset to 128 ulps and let
-//! snapping merge two of its pieces), and its Steiner points translate back rounded to the
-//! output's precision.
+//! origin. The overlay grid is the one the object has where it is
+//! ([`strata_overlay::choose_grid`] on the input), moved with it: its integer coordinates, and
+//! so every topological decision, are those of the untranslated object, and each of its points
+//! translates back exactly.
 //!
 //! After assembly [`Frame::restore`] gives every mesh vertex at the grid point of an input
 //! vertex (on that vertex's slice) the input vertex's own coordinates, bit for bit (the first
@@ -62,15 +57,6 @@ impl Frame {
                 step: grid.step,
             },
         }
-    }
-
-    /// The same frame on `grid`: [`strata_overlay::choose_grid`] on the object in the frame.
-    /// Where the object is large against its distance from the origin that is the grid it has
-    /// where it is, moved with it; where it is smaller than about 2⁻¹⁶ of that distance, the
-    /// grid where it is would be held at its floor (2⁻⁴⁶ of the largest coordinate, for exact
-    /// arithmetic there) and the frame's is finer, down to the object's own resolution.
-    pub(crate) fn with_grid(self, grid: Grid) -> Frame {
-        Frame { grid, ..self }
     }
 
     /// `object` in the frame (every point translated by `−origin`, rounded once where the
@@ -423,58 +409,6 @@ mod tests {
                 frame.grid.position(frame.grid.snap(*l)) + frame.origin,
                 world.position(world.snap(*p))
             );
-        }
-    }
-
-    #[test]
-    fn a_large_far_object_keeps_its_grid_in_the_frame_and_a_small_one_gets_a_finer_one() {
-        let options = strata_overlay::OverlayOptions::default();
-        let chosen_in_frame = |o: &ContourObject| {
-            let world = strata_overlay::choose_grid(o, &options).unwrap();
-            let frame = Frame::new(o, world);
-            let local = frame.local_object(o);
-            let grid = strata_overlay::choose_grid(&local, &options).unwrap();
-            (world, frame, grid, local)
-        };
-        // A kilometre across at UTM-like coordinates: the grid is the same, moved. (Below about
-        // 2⁻¹⁶ of the distance from the origin, 150 m here, the floor would hold it.)
-        let large = object(
-            &[
-                [512_345.67, 9_876_543.21],
-                [513_360.01, 9_876_543.5],
-                [512_850.0, 9_877_560.0],
-            ],
-            &[0.0],
-        );
-        let (world, frame, grid, _) = chosen_in_frame(&large);
-        assert_eq!(grid, frame.grid);
-        assert_eq!(grid.step, world.step);
-        // 5 cm across at (833 978.56, 9 999 123.45): where it is, the grid is held at 2⁻⁴⁶ of
-        // 2²³ (128 ulps of its coordinates); in the frame it has its own 2³⁰ steps across, and
-        // every input point is still an exact grid point there.
-        let small = object(
-            &[
-                [833_978.56, 9_999_123.45],
-                [833_978.61, 9_999_123.46],
-                [833_978.58, 9_999_123.50],
-            ],
-            &[0.0],
-        );
-        let (world, frame, grid, local) = chosen_in_frame(&small);
-        assert_eq!(world.step, 2f64.powi(-23));
-        assert!(
-            grid.step < world.step / 1000.0,
-            "{} against {}",
-            grid.step,
-            world.step
-        );
-        for (p, l) in small.slices[0].rings[0]
-            .points
-            .iter()
-            .zip(&local.slices[0].rings[0].points)
-        {
-            assert_eq!(*l + frame.origin, *p, "the translation is exact");
-            assert_eq!(grid.position(grid.snap(*l)), *l, "an exact grid point");
         }
     }
 

@@ -44,29 +44,29 @@ impl LayerOverlays {
     }
 }
 
-/// How many times an object whose overlay's snap rounding conflicts is overlaid again, each
-/// time on a grid twice as coarse.
-const COARSER_GRIDS: u32 = 2;
+/// How many times an object whose overlay's snap rounding conflicts is built again, each time
+/// on a grid twice as coarse.
+const COARSER_GRIDS: u32 = 4;
 
 /// Reconstructs one object; where snap rounding on its overlay grid makes a contour touch
 /// itself in a way rerouting cannot resolve ([`strata_overlay::OverlayError::SnapConflict`]),
 /// again on a grid twice as coarse (up to [`COARSER_GRIDS`] times), which rounds the
-/// near-coincidences differently; the report says how many times (`coarser_grids`). The mesh
-/// keeps the input's coordinates either way (see `frame`).
+/// near-coincidence differently; the report says how many times (`coarser_grids`). Coarser,
+/// not finer: where the grid is held at its floor (a small object far from the origin) a finer
+/// one would be below the output's own precision, and restoring the input's coordinates would
+/// flip triangles. The mesh keeps the input's coordinates either way (see `frame`).
 pub(crate) fn reconstruct_object(
     object: &ContourObject,
     options: &Options,
     fallback_spacing: Option<f64>,
     tick: &(dyn Fn() + Sync),
 ) -> StageResult<ObjectReconstruction> {
-    let mut options = std::borrow::Cow::Borrowed(options);
     let mut coarser = 0;
     loop {
-        match reconstruct_object_on_its_grid(object, &options, fallback_spacing, tick) {
+        match reconstruct_object_on_grid(object, options, coarser, fallback_spacing, tick) {
             Err((_, StageError::Overlay(strata_overlay::OverlayError::SnapConflict { .. })))
-                if coarser < COARSER_GRIDS && options.overlay.grid_bits > 1 =>
+                if coarser < COARSER_GRIDS =>
             {
-                options.to_mut().overlay.grid_bits -= 1;
                 coarser += 1;
             }
             Ok(mut built) => {
@@ -78,9 +78,21 @@ pub(crate) fn reconstruct_object(
     }
 }
 
-fn reconstruct_object_on_its_grid(
+/// `grid` with a step `2^times` as large, its origin the grid point of that step nearest its own
+/// (powers of two: exact).
+fn coarsened(grid: Grid, times: u32) -> Grid {
+    let step = grid.step * 2f64.powi(times as i32);
+    Grid {
+        origin: (grid.origin / step).round() * step,
+        step,
+    }
+}
+
+/// [`reconstruct_object`] on the object's grid made `coarser` times twice as coarse.
+fn reconstruct_object_on_grid(
     object: &ContourObject,
     options: &Options,
+    coarser: u32,
     fallback_spacing: Option<f64>,
     tick: &(dyn Fn() + Sync),
 ) -> StageResult<ObjectReconstruction> {
@@ -89,9 +101,8 @@ fn reconstruct_object_on_its_grid(
     // Every stage runs in the object's local frame; the mesh gets the input's coordinates back
     // after assembly (see `frame`).
     let input = object;
-    let frame = Frame::new(input, choose_grid(input, options)?);
+    let frame = Frame::new(input, coarsened(choose_grid(input, options)?, coarser));
     let local = frame.local_object(input);
-    let frame = frame.with_grid(choose_grid(&local, options)?);
     let object = &local;
     let (grid, slices) = normalise_object_on(object, frame.grid, options)?;
     times.normalise = started.elapsed().as_secs_f64();
