@@ -36,16 +36,7 @@ pub(crate) fn relax_folds(
     greens: &[u32],
 ) {
     let triangles: Vec<[u32; 3]> = builder.patch.triangles[first..].to_vec();
-    // The region's edges, sorted, each with its triangle: an edge shared by two triangles is
-    // two consecutive entries.
-    let mut edges: Vec<((u32, u32), u32)> = Vec::with_capacity(3 * triangles.len());
-    for (t, tri) in triangles.iter().enumerate() {
-        for k in 0..3 {
-            let (a, b) = (tri[k], tri[(k + 1) % 3]);
-            edges.push(((a.min(b), a.max(b)), t as u32));
-        }
-    }
-    edges.sort_unstable();
+    let edges = sorted_edges(&triangles);
     let pair_of = |e: (u32, u32)| -> Option<[usize; 2]> {
         let k = edges.partition_point(|x| x.0 < e);
         match edges.get(k..k + 2) {
@@ -55,13 +46,8 @@ pub(crate) fn relax_folds(
             _ => None,
         }
     };
-    let normal = |at: &dyn Fn(u32) -> DVec3, t: usize| {
-        let [a, b, c] = triangles[t].map(at);
-        (b - a).cross(c - a)
-    };
     let angle = |at: &dyn Fn(u32) -> DVec3, [t1, t2]: [usize; 2]| {
-        let (n1, n2) = (normal(at, t1), normal(at, t2));
-        PI - n1.cross(n2).length().atan2(n1.dot(n2))
+        crate::zip::dihedral(&triangles[t1].map(at), &triangles[t2].map(at))
     };
     let fold = FOLD_DEGREES.to_radians();
     let mut greens = greens.to_vec();
@@ -146,10 +132,9 @@ pub(crate) fn relax_folds(
     }
 }
 
-/// The smallest dihedral angle between two of the patch's triangles from `first` on (a
-/// region's roof and junction triangles) that share an edge, radians (π when none do).
-pub(crate) fn smallest_dihedral(builder: &PatchBuilder, first: usize) -> f64 {
-    let triangles = &builder.patch.triangles[first..];
+/// The edges of `triangles`, sorted, each with its triangle: an edge two triangles share is two
+/// consecutive entries.
+fn sorted_edges(triangles: &[[u32; 3]]) -> Vec<((u32, u32), u32)> {
     let mut edges: Vec<((u32, u32), u32)> = Vec::with_capacity(3 * triangles.len());
     for (t, tri) in triangles.iter().enumerate() {
         for k in 0..3 {
@@ -158,6 +143,14 @@ pub(crate) fn smallest_dihedral(builder: &PatchBuilder, first: usize) -> f64 {
         }
     }
     edges.sort_unstable();
+    edges
+}
+
+/// The smallest dihedral angle between two of the patch's triangles from `first` on (a
+/// region's roof and junction triangles) that share an edge, radians (π when none do).
+pub(crate) fn smallest_dihedral(builder: &PatchBuilder, first: usize) -> f64 {
+    let triangles = &builder.patch.triangles[first..];
+    let edges = sorted_edges(triangles);
     let at = |t: u32| triangles[t as usize].map(|v| builder.patch.vertices[v as usize].position);
     edges
         .windows(2)

@@ -152,13 +152,22 @@ pub(crate) fn remove_fold_greens(builder: &mut PatchBuilder, roof: Roof<'_>) -> 
         }
         let at = |q: usize| region.vertices[ring[q] as usize].position;
         let green = |q: usize| colour(ring[q]) == VertexColour::Green;
+        // The link edge from ring corner x to y or back (`q`: from ring[q] to ring[q + 1]).
+        let link_edge = |x: usize, y: usize| {
+            if y == (x + 1) % k {
+                Some(x)
+            } else if x == (y + 1) % k {
+                Some(y)
+            } else {
+                None
+            }
+        };
         // A diagonal joins a green point to anything, or a point of each slice's contour (a
         // junction, which is on both, to a green point only); a triangle has a green corner
         // or a corner on each contour.
         let diagonal_ok = |x: usize, y: usize| {
-            let adjacent = y == x + 1 || (x == 0 && y == k - 1);
             let (cx, cy) = (colour(ring[x]), colour(ring[y]));
-            adjacent
+            link_edge(x, y).is_some()
                 || green(x)
                 || green(y)
                 || (cx != cy && cx != VertexColour::Junction && cy != VertexColour::Junction)
@@ -180,14 +189,7 @@ pub(crate) fn remove_fold_greens(builder: &mut PatchBuilder, roof: Roof<'_>) -> 
             let mut worst = std::f64::consts::PI;
             for (a, &[i, m, j]) in hole.iter().enumerate() {
                 for (x, y) in [(i, m), (m, j), (i, j)] {
-                    let link_edge = if y == x + 1 {
-                        Some(x)
-                    } else if x == 0 && y == k - 1 {
-                        Some(k - 1)
-                    } else {
-                        None
-                    };
-                    worst = worst.min(match link_edge {
+                    worst = worst.min(match link_edge(x, y) {
                         Some(q) => across(builder, tris[a], q),
                         None => hole
                             .iter()
@@ -225,14 +227,7 @@ pub(crate) fn remove_fold_greens(builder: &mut PatchBuilder, roof: Roof<'_>) -> 
         for (s, &[i, m, j]) in hole.iter().enumerate() {
             let t = slots[s];
             for (side, (x, y)) in [(i, m), (m, j), (j, i)].into_iter().enumerate() {
-                let link_edge = if y == x + 1 {
-                    Some(x)
-                } else if x == k - 1 && y == 0 {
-                    Some(k - 1)
-                } else {
-                    None
-                };
-                neighbours[t as usize][side] = match link_edge {
+                neighbours[t as usize][side] = match link_edge(x, y) {
                     Some(q) => {
                         if outer[q] != NONE {
                             point_across(corners, &mut neighbours, outer[q], (ring[y], ring[x]), t);
