@@ -264,14 +264,18 @@ pub(crate) mod tests {
     /// The quadrilateral a, d, b, c split by its diagonal a–b into `(a, b, c)` and `(b, a, d)`.
     const QUAD: [[u32; 3]; 2] = [[0, 1, 2], [1, 0, 3]];
 
-    fn flip(
+    /// Runs `step` on the roof of `region` lifted one to one to `builder`'s patch (sharing
+    /// `sharing`), checks that the patch follows the roof, and returns what `step` said and the
+    /// roof's triangles by region vertex.
+    pub(crate) fn on_roof<T>(
         region: &RegionTriangulation,
         builder: &mut PatchBuilder,
         sharing: &[(u32, u32)],
-    ) -> (bool, Vec<[u32; 3]>) {
+        step: impl FnOnce(&mut PatchBuilder, Roof<'_>) -> T,
+    ) -> (T, Vec<[u32; 3]>) {
         let mut corners: Vec<[u32; 3]> = region.triangles.iter().map(|t| t.vertices).collect();
         let mut lifted = corners.clone();
-        let flipped = flip_folds(
+        let said = step(
             builder,
             Roof {
                 region,
@@ -286,7 +290,15 @@ pub(crate) mod tests {
             lifted, builder.patch.triangles,
             "the patch follows the roof"
         );
-        (flipped, corners)
+        (said, corners)
+    }
+
+    fn flip(
+        region: &RegionTriangulation,
+        builder: &mut PatchBuilder,
+        sharing: &[(u32, u32)],
+    ) -> (bool, Vec<[u32; 3]>) {
+        on_roof(region, builder, sharing, flip_folds)
     }
 
     fn smallest(builder: &PatchBuilder) -> f64 {

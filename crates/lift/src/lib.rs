@@ -686,18 +686,13 @@ fn lift_region(
             relax::relax_folds(builder, first_triangle, spec, &greens);
             sharing = triangles_sharing_lifted_edges(region.vertices.len(), &corners, &lifted);
         }
-        let roof = flip::Roof {
+        let at = (first_triangle, id.rising);
+        remove_greens_at_folds(
+            builder,
             region,
-            corners: &mut corners,
-            lifted: &mut lifted,
-            sharing: &sharing,
-            first: first_triangle,
-            rising: id.rising,
-        };
-        if remove::remove_fold_greens(builder, roof) > 0 {
-            builder.vertices_unused = true;
-            sharing = triangles_sharing_lifted_edges(region.vertices.len(), &corners, &lifted);
-        }
+            (&mut corners, &mut lifted, &mut sharing),
+            at,
+        );
         if options.green_height == GreenHeight::Blend
             && heights_by_distance_where_they_fold_less(
                 builder,
@@ -706,18 +701,12 @@ fn lift_region(
                 &bottom,
             )
         {
-            let roof = flip::Roof {
+            remove_greens_at_folds(
+                builder,
                 region,
-                corners: &mut corners,
-                lifted: &mut lifted,
-                sharing: &sharing,
-                first: first_triangle,
-                rising: id.rising,
-            };
-            if remove::remove_fold_greens(builder, roof) > 0 {
-                builder.vertices_unused = true;
-                sharing = triangles_sharing_lifted_edges(region.vertices.len(), &corners, &lifted);
-            }
+                (&mut corners, &mut lifted, &mut sharing),
+                at,
+            );
         }
     }
     measure_roof(
@@ -728,6 +717,37 @@ fn lift_region(
         id,
     );
     Ok(())
+}
+
+/// A region's roof being reshaped: its triangles by region vertex and by patch vertex, and the
+/// pairs of them that share a lifted edge.
+type RoofTables<'a> = (
+    &'a mut Vec<[u32; 3]>,
+    &'a mut Vec<[u32; 3]>,
+    &'a mut Vec<SharedEdge>,
+);
+
+/// Removes green points from the folds of a region's roof (its triangles by region vertex and
+/// by patch vertex, and the pairs sharing a lifted edge; the patch's from `first` on, reversed
+/// when `rising`), see the `remove` module, and brings the pairs up to date.
+fn remove_greens_at_folds(
+    builder: &mut PatchBuilder,
+    region: &RegionTriangulation,
+    (corners, lifted, sharing): RoofTables<'_>,
+    (first, rising): (usize, bool),
+) {
+    let roof = flip::Roof {
+        region,
+        corners,
+        lifted,
+        sharing,
+        first,
+        rising,
+    };
+    if remove::remove_fold_greens(builder, roof) > 0 {
+        builder.vertices_unused = true;
+        *sharing = triangles_sharing_lifted_edges(region.vertices.len(), corners, lifted);
+    }
 }
 
 /// Where a region's roof still folds (a dihedral angle below 30° between its roof and junction

@@ -359,7 +359,7 @@ fn triangulations(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::flip::tests::roof;
+    use crate::flip::tests::{on_roof, roof};
     use VertexColour::{Blue, Green, Red};
     use strata_core::RegionTriangulation;
 
@@ -392,26 +392,10 @@ mod tests {
     ];
 
     fn remove(region: &RegionTriangulation, builder: &mut PatchBuilder) -> (usize, Vec<[u32; 3]>) {
-        let mut corners: Vec<[u32; 3]> = region.triangles.iter().map(|t| t.vertices).collect();
-        let mut lifted = corners.clone();
+        let corners: Vec<[u32; 3]> = region.triangles.iter().map(|t| t.vertices).collect();
         let sharing =
-            crate::triangles_sharing_lifted_edges(region.vertices.len(), &corners, &lifted);
-        let removed = remove_fold_greens(
-            builder,
-            Roof {
-                region,
-                corners: &mut corners,
-                lifted: &mut lifted,
-                sharing: &sharing,
-                first: 0,
-                rising: false,
-            },
-        );
-        assert_eq!(
-            lifted, builder.patch.triangles,
-            "the patch follows the roof"
-        );
-        (removed, corners)
+            crate::triangles_sharing_lifted_edges(region.vertices.len(), &corners, &corners);
+        on_roof(region, builder, &sharing, remove_fold_greens)
     }
 
     fn smallest_dihedral(builder: &PatchBuilder) -> f64 {
