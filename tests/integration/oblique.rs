@@ -199,13 +199,11 @@ fn flipping_roof_edges_opens_the_folds_of_a_curved_tube() {
 }
 
 #[test]
-fn no_generated_stack_folds_sharper_than_30_degrees_but_one_named_sliver() {
+fn no_generated_stack_folds_sharper_than_30_degrees() {
     // The 510 stacks of `cargo xtask shape`. Before green points were removed from folds and
     // thin regions lifted by distance where that folds less, 23 of them folded (88 edges, down
-    // to 2.98°: curved-tube/5 at seed 2028). The one left: a sliver region between two
-    // junctions whose only interior points are the green ends of both junctions' switches (so
-    // none can be removed), 15.24°.
-    const KNOWN: [&str; 1] = ["curved-tube/6@2027"];
+    // to 2.98°); before upper vertices were held within half an edge of a lower vertex, one
+    // still did (a sliver region between two junctions, 15.24°: curved-tube/6 at seed 2027).
     let stacks: Vec<(String, families::FamilyStack)> = (2026..2036)
         .flat_map(|seed| {
             families::all(seed)
@@ -227,14 +225,5 @@ fn no_generated_stack_folds_sharper_than_30_degrees_but_one_named_sliver() {
             })
         })
         .collect();
-    let unexpected: Vec<&String> = folded
-        .iter()
-        .filter(|f| !KNOWN.iter().any(|k| f.starts_with(&format!("{k}:"))))
-        .collect();
-    assert!(unexpected.is_empty(), "new folds: {unexpected:?}");
-    assert_eq!(
-        folded.len(),
-        KNOWN.len(),
-        "a known fold is gone: {folded:?} (update KNOWN)"
-    );
+    assert!(folded.is_empty(), "folds: {folded:?}");
 }

@@ -353,11 +353,12 @@ pub fn check_object_with(
             let hulls: Vec<(Vec<DVec2>, DVec2)> =
                 parts.iter().map(|p| (part_hull(p), p.shift)).collect();
             for (index, part) in parts.iter().enumerate() {
-                let (lower, upper) = part_slices(part, [&diag.slices[k], &diag.slices[k + 1]]);
+                let [lower, upper, upper_unheld] =
+                    part_slices(part, [&diag.slices[k], &diag.slices[k + 1]]);
                 let held = copies.held(part, &diag.slices[k + 1], &diag.splits[k + 1]);
                 shadow_tiling(
                     mesh,
-                    [&lower, &upper],
+                    [&lower, &upper, &upper_unheld],
                     (part, &held),
                     (&hulls, index),
                     (k, diag.grid.step),
@@ -630,11 +631,9 @@ pub fn slice_region(slice: &NormalisedSlice) -> MultiPolygon<f64> {
 
 /// The rings of each slice that one part of a layer's overlay covers (every piece of every
 /// ring of the part bounds one of its regions or walls), the upper ones moved into the part's
-/// aligned frame.
-fn part_slices(
-    part: &LayerOverlay,
-    [lower, upper]: [&NormalisedSlice; 2],
-) -> (NormalisedSlice, NormalisedSlice) {
+/// aligned frame: lower, upper with its held vertices where the part holds them, and upper
+/// moved by the shift alone.
+fn part_slices(part: &LayerOverlay, [lower, upper]: [&NormalisedSlice; 2]) -> [NormalisedSlice; 3] {
     let mut rings: [BTreeSet<u32>; 2] = [BTreeSet::new(), BTreeSet::new()];
     for region in part.falling.iter().chain(&part.rising) {
         for ring in region.rings() {
@@ -673,10 +672,11 @@ fn part_slices(
             repairs: Vec::new(),
         }
     };
-    (
+    [
         sub(lower, &rings[0], DVec2::ZERO, false),
         sub(upper, &rings[1], part.shift, true),
-    )
+        sub(upper, &rings[1], part.shift, false),
+    ]
 }
 
 /// The convex hull of a part's regions and walls in its aligned frame (floating point, enough
@@ -862,10 +862,11 @@ impl Copies {
 /// aligned frame: every triangle is moved back by the shift times its corners' relative heights.
 /// When a layer has several parts, a triangle belongs to the one whose hull holds its centroid
 /// moved back by that part's shift (`hulls[i]` is part i's hull and shift, `this` the index of
-/// `layer`; the pipeline keeps parts from meeting).
+/// `layer`; the pipeline keeps parts from meeting). `upper_unheld` is `upper` without the
+/// holds, where the caps and the upper layer's roofs were made.
 fn shadow_tiling(
     mesh: &TriMesh,
-    [lower, upper]: [&NormalisedSlice; 2],
+    [lower, upper, upper_unheld]: [&NormalisedSlice; 3],
     (layer, held): (&LayerOverlay, &HashMap<u32, DVec2>),
     (hulls, this): (&[(Vec<DVec2>, DVec2)], usize),
     (k, grid_step): (usize, f64),
@@ -876,6 +877,10 @@ fn shadow_tiling(
     // this says whether it lies flat in a slice plane facing the wrong way for this layer.
     let (mut skipped_lower, mut skipped_upper) = (0.0, 0.0);
     let dz = upper.z - lower.z;
+    let sheared = |i: u32| {
+        let p = mesh.positions[i as usize];
+        p.truncate() - ((p.z - lower.z) / dz) * layer.shift
+    };
     let aligned = |i: u32| {
         let p = mesh.positions[i as usize];
         if p.z == upper.z
@@ -883,7 +888,7 @@ fn shadow_tiling(
         {
             return at;
         }
-        p.truncate() - ((p.z - lower.z) / dz) * layer.shift
+        sheared(i)
     };
     for t in 0..mesh.triangle_count() {
         let [a, b, c] = mesh.corners(t);
@@ -916,13 +921,17 @@ fn shadow_tiling(
         // neighbouring layer's flat roof, inside that slice's region, unless it lies outside
         // it: then it is a flat roof of this layer's other kind (a rising region bounded by
         // the lower slice alone, a falling one bounded by the upper slice alone).
+        // Caps and the upper layer's roofs were made where the vertices are, not where this
+        // layer holds them: which of them lie here is told by the shear alone.
         let in_plane = |z: f64| a.z == z && b.z == z && c.z == z;
-        let centroid = (a2 + b2 + c2) / 3.0;
-        if in_plane(lower.z) && area < 0.0 && inside(lower, centroid) {
+        let (a3, b3, c3) = (sheared(ia), sheared(ib), sheared(ic));
+        let sheared_area = (b3 - a3).perp_dot(c3 - a3) / 2.0;
+        let centroid = (a3 + b3 + c3) / 3.0;
+        if in_plane(lower.z) && sheared_area < 0.0 && inside(lower, centroid) {
             skipped_lower -= area;
             continue;
         }
-        if in_plane(upper.z) && area > 0.0 && inside(upper, centroid) {
+        if in_plane(upper.z) && sheared_area > 0.0 && inside(upper_unheld, centroid) {
             skipped_upper += area;
             continue;
         }

@@ -62,8 +62,25 @@ pub struct AlignOptions {
     /// vertex's) shortest edge of a lower vertex is held on that vertex, so that contours the
     /// shift makes nearly coincide share their points exactly and become a wall instead of
     /// slivers. Its mesh vertex keeps its own position: the surface deviates from the exact
-    /// shear by at most this fraction of the local edge length.
+    /// shear by at most this fraction of the local edge length. Half an edge: contours the
+    /// shift brings within half an edge of each other share their points, which is where the
+    /// needles between nearly coinciding contours went; the caller lets go of a hold that
+    /// turns a triangle over or makes two meet (see [`Holds`]).
     pub snap_fraction: f64,
+}
+
+/// Which upper vertices of a layer an aligned part may hold on lower vertices (see
+/// [`AlignOptions::snap_fraction`]): a hold moves the vertex in the aligned frame, and the
+/// caller, which sees the lifted surface, lets go of those whose move broke it.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub enum Holds {
+    /// Every vertex within reach.
+    #[default]
+    All,
+    /// Every vertex within reach but these, as (ring, vertex) of the full upper slice, sorted.
+    AllBut(Vec<[u32; 2]>),
+    /// None: every upper vertex lies where the shift puts it.
+    Nothing,
 }
 
 impl Default for AlignOptions {
@@ -74,7 +91,7 @@ impl Default for AlignOptions {
             match_radii: 8.0,
             match_spacings: 6.0,
             match_ratio: 1.5,
-            snap_fraction: 1e-3,
+            snap_fraction: 0.5,
         }
     }
 }
@@ -635,8 +652,10 @@ fn convex_polygons_meet(a: &[DVec2], b: &[DVec2]) -> bool {
 
 /// Overlays one part of a layer: its lower rings against its upper rings moved by
 /// `−part.shift`, with the split points of each slice (where they lie on the slice) that fall
-/// on those rings. The result
-/// is in the aligned frame and carries `part.shift`; its ring indices are the full slices'.
+/// on those rings, holding the upper vertices `holds` allows on lower vertices within reach.
+/// The result is in the aligned frame and carries `part.shift`; its ring indices are the full
+/// slices'.
+#[allow(clippy::too_many_arguments)]
 pub fn overlay_part(
     lower: &NormalisedSlice,
     upper: &NormalisedSlice,
@@ -644,6 +663,7 @@ pub fn overlay_part(
     [lower_splits, upper_splits]: [&[SplitPoint]; 2],
     part: &LayerPart,
     align: &AlignOptions,
+    holds: &Holds,
     options: &OverlayOptions,
 ) -> Result<LayerOverlay, OverlayError> {
     let sub = |slice: &NormalisedSlice, rings: &[u32], shift: DVec2| NormalisedSlice {
@@ -693,15 +713,25 @@ pub fn overlay_part(
             .collect::<Vec<_>>()
     };
     keep.extend(split_ends(&upper_extra, &shifted));
+    if let Holds::AllBut(unheld) = holds {
+        keep.extend(unheld.iter().filter_map(|&[ring, vertex]| {
+            let local = part.upper_rings.binary_search(&ring).ok()?;
+            Some((local as u32, vertex))
+        }));
+    }
     let (mut overlay, upper_part, moved) = loop {
         let mut upper_part = shifted.clone();
-        let mut moved = snap_onto(
-            &mut upper_part,
-            &lower_part,
-            grid.step,
-            align.snap_fraction,
-            &keep,
-        );
+        let mut moved = if *holds == Holds::Nothing {
+            Vec::new()
+        } else {
+            snap_onto(
+                &mut upper_part,
+                &lower_part,
+                grid.step,
+                align.snap_fraction,
+                &keep,
+            )
+        };
         // Moving vertices must leave a valid region; where it would not, nothing is moved.
         if !moved.is_empty() && crate::check_normalised_slice(&upper_part).is_err() {
             upper_part = shifted.clone();
@@ -748,14 +778,22 @@ pub fn overlay_part(
 /// vertex of its own slice.
 const SNAP_STEPS: f64 = 2.0;
 
+/// The most [`snap_onto`] holds a point where upper contours touch (or one touches itself),
+/// as a fraction of the shortest edge there. Where both slices' contours touch at the ends of
+/// one rung, the mesh gives that rung a midpoint of its own (`strata_lift::separate_sheets`),
+/// on the rung in space, not where the layer's shear puts it; holding there only within
+/// rounding keeps the two together as every other point of the layer is.
+const TOUCHING_SNAP_FRACTION: f64 = 1e-3;
+
 /// Moves every vertex of `upper` (already in the aligned frame) that lies within `reach` of a
 /// vertex of `lower` onto that vertex, `reach` being [`SNAP_STEPS`] grid steps or
-/// `fraction` of the shortest of the two vertices' edges, whichever is larger. So contours the
+/// `fraction` of the shortest of the two vertices' edges ([`TOUCHING_SNAP_FRACTION`] at most
+/// where upper contours touch), whichever is larger. So contours the
 /// shift brought within rounding of each other share their points exactly (walls) instead of
 /// bounding slivers that no triangulation fills well. Upper vertices at one position move
 /// together or not at all (the point where contours touch stays one point), a lower vertex
-/// takes at most one upper point, a move that would make two consecutive vertices of a ring
-/// equal is not made, and the vertices in `keep` stay (with every vertex at their position).
+/// takes at most one upper point, no vertex moves onto the position of another upper vertex,
+/// and the vertices in `keep` stay (with every vertex at their position).
 /// Returns the moved vertices as (ring, vertex) of `upper`, sorted.
 fn snap_onto(
     upper: &mut NormalisedSlice,
@@ -820,6 +858,11 @@ fn snap_onto(
             .iter()
             .map(|&(gr, gi)| shortest_edge(&upper.rings[gr], gi))
             .fold(f64::INFINITY, f64::min);
+        let fraction = if group.len() > 1 {
+            fraction.min(TOUCHING_SNAP_FRACTION)
+        } else {
+            fraction
+        };
         let (cx, cy) = cell(q);
         let mut best: Option<DVec2> = None;
         for dx in -1..=1 {
@@ -840,12 +883,9 @@ fn snap_onto(
             }
         }
         let Some(p) = best else { continue };
-        let next_to = |&(gr, gi): &(usize, usize)| {
-            let ring = &upper.rings[gr];
-            let n = ring.len();
-            p == ring[(gi + n - 1) % n] || p == ring[(gi + 1) % n]
-        };
-        if group.iter().any(next_to) || taken.contains(&bits(p)) {
+        // Onto another upper vertex's position (a neighbour on its ring, or another ring's
+        // vertex) the two would become one point of the aligned frame but stay two in the mesh.
+        if taken.contains(&bits(p)) || at_position.contains_key(&bits(p)) {
             continue;
         }
         taken.insert(bits(p));

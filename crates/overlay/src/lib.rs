@@ -116,7 +116,7 @@ mod normalise;
 use strata_core::{DVec2, Side};
 use thiserror::Error;
 
-pub use align::{AlignOptions, AlignmentPlan, LayerPart, overlay_part, plan_alignment};
+pub use align::{AlignOptions, AlignmentPlan, Holds, LayerPart, overlay_part, plan_alignment};
 pub use check::{check_layer_overlay, check_normalised_slice, cut_contours};
 pub use grid::choose_grid;
 pub use layer::overlay_layer;

@@ -22,6 +22,7 @@
 #![cfg_attr(not(test), warn(clippy::unwrap_used))]
 
 mod frame;
+mod holds;
 mod input;
 mod object;
 mod report;
@@ -34,8 +35,8 @@ use thiserror::Error;
 
 pub use input::{ReadOptions, read_input};
 pub use report::{
-    AlignmentReport, CoordinatesReport, DihedralSummary, LayerReport, MeshReport, ObjectReport,
-    OptimiserSummary, RepairReport, RunReport, StageTimes,
+    AlignmentReport, CoordinatesReport, DihedralSummary, HoldsReport, LayerReport, MeshReport,
+    ObjectReport, OptimiserSummary, RepairReport, RunReport, StageTimes,
 };
 pub use strata_core as core;
 pub use strata_dihedral as dihedral;

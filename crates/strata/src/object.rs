@@ -10,9 +10,10 @@ use strata_core::{
     RegionTriangulation, SegmentRef, Side, SplitPoint, checks,
 };
 use strata_lift::{LayerPatch, LayerSpec, LiftOptions};
-use strata_overlay::{AlignmentPlan, normalise_slice, overlay_layer};
+use strata_overlay::{AlignmentPlan, Holds, normalise_slice, overlay_layer};
 
 use crate::frame::Frame;
+use crate::holds::{self, LayerHolds};
 use crate::report::{self, LayerReport, RepairReport, StageTimes};
 use crate::{Caps, Diagnostics, ObjectReconstruction, Options, Place, StageError};
 
@@ -48,6 +49,10 @@ impl LayerOverlays {
 /// on a grid twice as coarse.
 const COARSER_GRIDS: u32 = 4;
 
+/// Rounds of letting go of the holds that broke a layer's surface after which a layer that
+/// still has a broken one holds nothing.
+const MAX_HOLD_ROUNDS: u32 = 4;
+
 /// Reconstructs one object; where snap rounding on its overlay grid makes a contour touch
 /// itself in a way rerouting cannot resolve ([`strata_overlay::OverlayError::SnapConflict`]),
 /// again on a grid twice as coarse (up to [`COARSER_GRIDS`] times), which rounds the
@@ -55,6 +60,11 @@ const COARSER_GRIDS: u32 = 4;
 /// not finer: where the grid is held at its floor (a small object far from the origin) a finer
 /// one would be below the output's own precision, and restoring the input's coordinates would
 /// flip triangles. The mesh keeps the input's coordinates either way (see `frame`).
+///
+/// Where holding an upper vertex of an aligned layer on a lower one broke the lifted surface
+/// (see `holds`), the object is built again with those holds let go of, until no hold breaks
+/// it; a layer that still has a broken hold after [`MAX_HOLD_ROUNDS`] rounds holds nothing.
+/// Progress is ticked by the first build only, so that it counts each layer once.
 pub(crate) fn reconstruct_object(
     object: &ContourObject,
     options: &Options,
@@ -62,20 +72,83 @@ pub(crate) fn reconstruct_object(
     tick: &(dyn Fn() + Sync),
 ) -> StageResult<ObjectReconstruction> {
     let mut coarser = 0;
+    let mut holds: Vec<Holds> = Vec::new();
+    let mut rebuilds = 0;
+    let mut first = true;
     loop {
-        match reconstruct_object_on_grid(object, options, coarser, fallback_spacing, tick) {
+        let silent = || {};
+        let attempt_tick: &(dyn Fn() + Sync) = if first { tick } else { &silent };
+        first = false;
+        let attempt = ObjectAttempt {
+            coarser,
+            holds: &holds,
+        };
+        match reconstruct_object_on_grid(object, options, &attempt, fallback_spacing, attempt_tick)
+        {
             Err((_, StageError::Overlay(strata_overlay::OverlayError::SnapConflict { .. })))
                 if coarser < COARSER_GRIDS =>
             {
+                // The coarser grid normalises the rings anew: holds named on the old ones go.
                 coarser += 1;
+                holds.clear();
             }
-            Ok(mut built) => {
-                built.report.coarser_grids = coarser;
-                return Ok(built);
+            Ok(Built::Object(mut built)) => {
+                let report = &mut built.report;
+                report.coarser_grids = coarser;
+                report.holds.rebuilds = rebuilds;
+                for layer in &holds {
+                    match layer {
+                        Holds::All => {}
+                        Holds::AllBut(released) => report.holds.released += released.len(),
+                        Holds::Nothing => report.holds.layers_unheld += 1,
+                    }
+                }
+                return Ok(*built);
             }
-            failed => return failed,
+            Ok(Built::HoldsBroke(broken)) => {
+                rebuilds += 1;
+                for (k, vertices) in broken {
+                    if holds.len() <= k {
+                        holds.resize(k + 1, Holds::All);
+                    }
+                    holds[k] = match std::mem::take(&mut holds[k]) {
+                        _ if rebuilds >= MAX_HOLD_ROUNDS => Holds::Nothing,
+                        Holds::AllBut(mut released) => {
+                            released.extend(vertices);
+                            released.sort_unstable();
+                            released.dedup();
+                            Holds::AllBut(released)
+                        }
+                        _ => Holds::AllBut(vertices),
+                    };
+                }
+            }
+            Err(failed) => return Err(failed),
         }
     }
+}
+
+/// How one build of an object is to be made: on its grid made `coarser` times twice as coarse,
+/// each layer `k` holding the upper vertices `holds[k]` allows (every one within reach when
+/// `holds` is shorter).
+struct ObjectAttempt<'a> {
+    coarser: u32,
+    holds: &'a [Holds],
+}
+
+impl ObjectAttempt<'_> {
+    fn holds(&self, layer: usize) -> &Holds {
+        self.holds.get(layer).unwrap_or(&Holds::All)
+    }
+}
+
+/// What one build of an object came to.
+enum Built {
+    /// The object.
+    Object(Box<ObjectReconstruction>),
+    /// Holds that broke the surface, as (layer, its upper vertices to let go of); nothing was
+    /// assembled.
+    HoldsBroke(Vec<(usize, Vec<[u32; 2]>)>),
 }
 
 /// `grid` with a step `2^times` as large, its origin the grid point of that step nearest its own
@@ -88,20 +161,23 @@ fn coarsened(grid: Grid, times: u32) -> Grid {
     }
 }
 
-/// [`reconstruct_object`] on the object's grid made `coarser` times twice as coarse.
+/// [`reconstruct_object`] as `attempt` says.
 fn reconstruct_object_on_grid(
     object: &ContourObject,
     options: &Options,
-    coarser: u32,
+    attempt: &ObjectAttempt<'_>,
     fallback_spacing: Option<f64>,
     tick: &(dyn Fn() + Sync),
-) -> StageResult<ObjectReconstruction> {
+) -> StageResult<Built> {
     let mut times = StageTimes::default();
     let started = Instant::now();
     // Every stage runs in the object's local frame; the mesh gets the input's coordinates back
     // after assembly (see `frame`).
     let input = object;
-    let frame = Frame::new(input, coarsened(choose_grid(input, options)?, coarser));
+    let frame = Frame::new(
+        input,
+        coarsened(choose_grid(input, options)?, attempt.coarser),
+    );
     let local = frame.local_object(input);
     let object = &local;
     let (grid, slices) = normalise_object_on(object, frame.grid, options)?;
@@ -110,7 +186,7 @@ fn reconstruct_object_on_grid(
     let started = Instant::now();
     let links = layer_links(object, &slices, &grid, options)?;
     let (layers, splits, rounds, alignment_dropped) =
-        overlay_settled(&slices, &grid, &links, options)?;
+        overlay_settled(&slices, &grid, &links, attempt.holds, options)?;
     times.overlay = started.elapsed().as_secs_f64();
 
     let started = Instant::now();
@@ -150,7 +226,13 @@ fn reconstruct_object_on_grid(
             Vec::new()
         };
     let field = |k: usize| fields.get(k).and_then(Option::as_ref);
-    let lifted: Vec<(Vec<LayerPatch>, LayerReport, Option<Vec<LayerOverlay>>)> = in_index_order(
+    #[allow(clippy::type_complexity)]
+    let lifted: Vec<(
+        Vec<LayerPatch>,
+        LayerReport,
+        LayerHolds,
+        Option<Vec<LayerOverlay>>,
+    )> = in_index_order(
         layers
             .into_par_iter()
             .enumerate()
@@ -185,6 +267,12 @@ fn reconstruct_object_on_grid(
                     .map_err(|e| (Place::Layer(k), e.into()));
                 tick();
                 let patches = patches?;
+                let holds = if *attempt.holds(k) == Holds::Nothing {
+                    LayerHolds::default()
+                } else {
+                    let overlays: Vec<&LayerOverlay> = parts.iter().map(|p| &p.overlay).collect();
+                    holds::judge_holds(slices[k + 1].z, &overlays, &patches)
+                };
                 let report = report::layer_report(
                     k,
                     &slices[k],
@@ -195,16 +283,27 @@ fn reconstruct_object_on_grid(
                 );
                 let overlays =
                     keep_overlays.then(|| parts.into_iter().map(|p| p.overlay).collect());
-                Ok((patches, report, overlays))
+                Ok((patches, report, holds, overlays))
             })
             .collect(),
     )?;
+    let broken: Vec<(usize, Vec<[u32; 2]>)> = lifted
+        .iter()
+        .enumerate()
+        .filter(|(_, layer)| !layer.2.broken.is_empty())
+        .map(|(k, layer)| (k, layer.2.broken.clone()))
+        .collect();
+    if !broken.is_empty() {
+        return Ok(Built::HoldsBroke(broken));
+    }
     let mut patches = Vec::with_capacity(lifted.len());
     let mut layer_reports = Vec::with_capacity(lifted.len());
     let mut overlays = Vec::new();
-    for (parts, report, overlay) in lifted {
+    let mut held = 0;
+    for (parts, report, holds, overlay) in lifted {
         patches.extend(parts);
         layer_reports.push(report);
+        held += holds.held;
         overlays.extend(overlay);
     }
     let caps = build_caps(
@@ -282,6 +381,7 @@ fn reconstruct_object_on_grid(
     );
     report.coordinates = coordinates;
     report.alignment_dropped = alignment_dropped;
+    report.holds.held = held;
     let diagnostics = options.keep_diagnostics.then_some(Diagnostics {
         origin: frame.origin,
         frame_positions,
@@ -290,12 +390,12 @@ fn reconstruct_object_on_grid(
         splits,
         layers: overlays,
     });
-    Ok(ObjectReconstruction {
+    Ok(Built::Object(Box::new(ObjectReconstruction {
         name: object.name.clone(),
         mesh,
         report,
         diagnostics,
-    })
+    })))
 }
 
 /// What lift is told by `options`.
@@ -441,7 +541,7 @@ pub(crate) fn layer_overlays(
 ) -> StageResult<Vec<Vec<LayerOverlay>>> {
     let (grid, slices) = normalise_object(object, options)?;
     let links = layer_links(object, &slices, &grid, options)?;
-    let (layers, ..) = overlay_settled(&slices, &grid, &links, options)?;
+    let (layers, ..) = overlay_settled(&slices, &grid, &links, &[], options)?;
     Ok(layers.into_iter().map(|l| l.parts).collect())
 }
 
@@ -473,7 +573,7 @@ pub(crate) fn inspect_layer(
 ) -> StageResult<crate::LayerInspection> {
     let (grid, slices) = normalise_object(object, options)?;
     let links = layer_links(object, &slices, &grid, options)?;
-    let (mut layers, _, _) = overlay_to_fixpoint(&slices, &grid, &links, options)?;
+    let (mut layers, _, _) = overlay_to_fixpoint(&slices, &grid, &links, &[], options)?;
     let parts = layers.swap_remove(k).parts;
     let overlay = merge_parts(parts);
     let regions: Vec<&ColouredPolygon> = overlay.falling.iter().chain(&overlay.rising).collect();
@@ -523,13 +623,14 @@ fn overlay_settled(
     slices: &[NormalisedSlice],
     grid: &Grid,
     links: &[LayerLinks],
+    holds: &[Holds],
     options: &Options,
 ) -> StageResult<(Vec<LayerOverlays>, Vec<Vec<SplitPoint>>, usize, bool)> {
-    match overlay_to_fixpoint(slices, grid, links, options) {
+    match overlay_to_fixpoint(slices, grid, links, holds, options) {
         Err((_, StageError::SplitsDidNotSettle { .. })) if options.align.enabled => {
             let mut plain = options.clone();
             plain.align.enabled = false;
-            let (layers, splits, rounds) = overlay_to_fixpoint(slices, grid, links, &plain)?;
+            let (layers, splits, rounds) = overlay_to_fixpoint(slices, grid, links, holds, &plain)?;
             Ok((layers, splits, rounds, true))
         }
         settled => settled.map(|(layers, splits, rounds)| (layers, splits, rounds, false)),
@@ -540,6 +641,7 @@ fn overlay_to_fixpoint(
     slices: &[NormalisedSlice],
     grid: &Grid,
     links: &[LayerLinks],
+    holds: &[Holds],
     options: &Options,
 ) -> StageResult<(Vec<LayerOverlays>, Vec<Vec<SplitPoint>>, usize)> {
     let layer_count = slices.len().saturating_sub(1);
@@ -556,7 +658,12 @@ fn overlay_to_fixpoint(
                 .filter(|&k| dirty[k])
                 .map(|k| {
                     let plan = layers[k].as_ref().map(|l| &l.plan);
-                    overlay_one_layer(slices, k, grid, &splits, plan, &links[k], options)
+                    let layer_holds = holds.get(k).unwrap_or(&Holds::All);
+                    let layer = LayerInputs {
+                        links: &links[k],
+                        holds: layer_holds,
+                    };
+                    overlay_one_layer(slices, k, grid, &splits, plan, &layer, options)
                         .map(|o| (k, o))
                         .map_err(|e| (Place::Layer(k), e.into()))
                 })
@@ -625,7 +732,7 @@ fn overlay_one_layer(
     grid: &Grid,
     splits: &[Vec<SplitPoint>],
     plan: Option<&AlignmentPlan>,
-    links: &LayerLinks,
+    LayerInputs { links, holds }: &LayerInputs<'_>,
     options: &Options,
 ) -> Result<LayerOverlays, strata_overlay::OverlayError> {
     let (lower, upper) = (&slices[k], &slices[k + 1]);
@@ -640,6 +747,7 @@ fn overlay_one_layer(
                     [&splits[k], &splits[k + 1]],
                     part,
                     &options.align,
+                    holds,
                     &options.overlay,
                 )
             })
@@ -682,6 +790,13 @@ fn overlay_one_layer(
             Ok(LayerOverlays { parts, plan })
         }
     }
+}
+
+/// What the caller says about one layer: the connections it forces or forbids, and the upper
+/// vertices its aligned parts may hold.
+struct LayerInputs<'a> {
+    links: &'a LayerLinks,
+    holds: &'a Holds,
 }
 
 /// The connections of one layer the caller forces or forbids, as (lower ring, upper ring) of

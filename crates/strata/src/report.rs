@@ -182,6 +182,23 @@ pub struct CoordinatesReport {
     pub verdict: &'static str,
 }
 
+/// Upper vertices that aligned layers hold on a lower vertex in their aligned frame (see
+/// `AlignOptions::snap_fraction`), and those let go of because the hold turned a triangle over
+/// or made two meet (docs/QUALITY.md, "Held vertices").
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct HoldsReport {
+    /// Upper vertices held away from where their layer's shift puts them, in the final mesh.
+    pub held: usize,
+    /// Upper vertices let go of (left where the shift puts them) because their hold broke the
+    /// surface.
+    pub released: usize,
+    /// Layers where every hold was let go of, because rounds of letting go of the broken ones
+    /// kept finding more (four rounds).
+    pub layers_unheld: usize,
+    /// How many times the object was built again with holds let go of; 0 almost always.
+    pub rebuilds: u32,
+}
+
 /// One repair normalisation made.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RepairReport {
@@ -292,6 +309,8 @@ pub struct ObjectReport {
     /// How many times the object was overlaid again on a grid twice as coarse because snap
     /// rounding made a contour touch itself (`OverlayError::SnapConflict`); 0 almost always.
     pub coarser_grids: u32,
+    /// Upper vertices of aligned layers held on a lower vertex, and the holds let go of.
+    pub holds: HoldsReport,
     /// Vertex copies added where the input touches itself, so that each touching sheet is a
     /// manifold of its own.
     pub touching_vertices_split: usize,
@@ -489,6 +508,7 @@ pub(crate) fn object_report(
         split_rounds,
         alignment_dropped: false,
         coarser_grids: 0,
+        holds: HoldsReport::default(),
         touching_vertices_split: sheets.vertices_split,
         touching_edges: sheets.shared_edges,
         touching_edges_split: sheets.edge_midpoints,
