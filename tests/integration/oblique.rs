@@ -227,3 +227,19 @@ fn no_generated_stack_folds_sharper_than_30_degrees() {
         .collect();
     assert!(folded.is_empty(), "folds: {folded:?}");
 }
+
+#[test]
+fn a_hold_that_makes_the_surface_meet_itself_is_let_go_of() {
+    // Generated stack 4 of the pipeline suite: held within half an edge, an upper vertex of an
+    // aligned layer made four pairs of its triangles meet (its mesh vertex keeps its own
+    // position). The exact check of the lifted layer finds it and the object is built again
+    // with that hold let go of.
+    let (stack, _) = strata_tests::generate::stack(4, 1, 1);
+    let result = reconstruct(&stack, &with_diagnostics()).expect("reconstructs");
+    let object = &result.objects[0];
+    let holds = &object.report.holds;
+    assert!(holds.released > 0 && holds.rebuilds > 0, "{holds:?}");
+    assert!(holds.held > 0, "{holds:?}");
+    let findings = check_object(&stack.objects[0], object);
+    assert!(findings.ok(), "{}", findings.summary());
+}

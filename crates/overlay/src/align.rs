@@ -995,6 +995,40 @@ mod tests {
     }
 
     #[test]
+    fn holds_reach_half_an_edge_but_never_onto_another_upper_vertex_nor_far_at_a_touch() {
+        let slice = |rings: Vec<Vec<DVec2>>| NormalisedSlice {
+            z: 0.0,
+            rings,
+            repairs: Vec::new(),
+        };
+        let lower = slice(vec![vec![
+            p(0.0, 0.0),
+            p(10.0, 0.0),
+            p(10.0, 10.0),
+            p(0.0, 10.0),
+        ]]);
+        // A lone vertex 0.3 from a lower corner, its edges 7.8 and 9.9 long: held.
+        let lone = vec![p(3.0, 3.0), p(10.3, 0.3), p(3.0, 7.0)];
+        let mut upper = slice(vec![lone.clone()]);
+        assert_eq!(
+            snap_onto(&mut upper, &lower, 1e-4, 0.5, &Default::default()),
+            vec![(0, 1)]
+        );
+        assert_eq!(upper.rings[0][1], p(10.0, 0.0));
+        // The same vertex where another upper ring already has a vertex on that corner: it
+        // stays, or the two would be one point of the aligned frame and two in the mesh.
+        let mut crowded = slice(vec![
+            lone.clone(),
+            vec![p(10.0, 0.0), p(14.0, 0.0), p(14.0, 4.0)],
+        ]);
+        assert!(snap_onto(&mut crowded, &lower, 1e-4, 0.5, &Default::default()).is_empty());
+        assert_eq!(crowded.rings[0][1], p(10.3, 0.3));
+        // Where two upper rings touch, 0.3 off the corner is beyond the touching reach.
+        let mut touching = slice(vec![lone, vec![p(10.3, 0.3), p(14.0, 0.3), p(14.0, 4.0)]]);
+        assert!(snap_onto(&mut touching, &lower, 1e-4, 0.5, &Default::default()).is_empty());
+    }
+
+    #[test]
     fn ring_containment_is_exact_on_the_boundary() {
         let ring = [p(0.0, 0.0), p(4.0, 0.0), p(4.0, 4.0), p(0.0, 4.0)];
         assert_eq!(ring_contains(&ring, p(1.0, 1.0)), Some(true));
