@@ -76,9 +76,13 @@ pub(crate) fn flip_folds(builder: &mut PatchBuilder, roof: Roof<'_>) -> bool {
     let dihedral = |builder: &PatchBuilder, a: [u32; 3], b: [u32; 3]| {
         zip::dihedral(&corners_in_space(builder, a), &corners_in_space(builder, b))
     };
+    // The cosine tests first: they pass every edge the angle tests would, and spare the
+    // trigonometry of the many that are neither.
     let worth_a_look = |builder: &PatchBuilder, t1: [u32; 3], t2: [u32; 3]| {
-        dihedral(builder, t1, t2) < fold
-            || smallest_angle(builder, t1).min(smallest_angle(builder, t2)) < needle
+        let (p1, p2) = (corners_in_space(builder, t1), corners_in_space(builder, t2));
+        (may_fold(&p1, &p2) && zip::dihedral(&p1, &p2) < fold)
+            || ((may_be_needle(&p1) || may_be_needle(&p2))
+                && zip::smallest_angle(&p1).min(zip::smallest_angle(&p2)) < needle)
     };
     if !sharing
         .iter()
@@ -208,6 +212,31 @@ pub(crate) fn neighbour_table(corners: &[[u32; 3]], sharing: &[(u32, u32)]) -> V
 /// A patch triangle's corners in space.
 pub(crate) fn corners_in_space(builder: &PatchBuilder, tri: [u32; 3]) -> [DVec3; 3] {
     tri.map(|v| builder.patch.vertices[v as usize].position)
+}
+
+/// The margin of [`may_fold`] and [`may_be_needle`] over [`FOLD_DEGREES`] and
+/// [`NEEDLE_DEGREES`], degrees: far above the rounding of an angle computed one way or the
+/// other, so that they pass every pair and triangle the angle tests would.
+const MARGIN_DEGREES: f64 = 1.0;
+
+/// Whether two triangles sharing an edge may meet at a dihedral angle below [`FOLD_DEGREES`]:
+/// below it plus [`MARGIN_DEGREES`] by the cosine of their normals (a dihedral angle below a
+/// limit is an angle between the normals above π minus it). True for a degenerate one.
+pub(crate) fn may_fold(p: &[DVec3; 3], q: &[DVec3; 3]) -> bool {
+    let cos_fold = (FOLD_DEGREES + MARGIN_DEGREES).to_radians().cos();
+    let normal = |t: &[DVec3; 3]| (t[1] - t[0]).cross(t[2] - t[0]);
+    let (a, b) = (normal(p), normal(q));
+    a.dot(b) <= -cos_fold * a.length() * b.length()
+}
+
+/// Whether a triangle may have an angle below [`NEEDLE_DEGREES`]: below it plus
+/// [`MARGIN_DEGREES`] by the cosines of its corners. True for a degenerate one.
+pub(crate) fn may_be_needle(t: &[DVec3; 3]) -> bool {
+    let cos_needle = (NEEDLE_DEGREES + MARGIN_DEGREES).to_radians().cos();
+    (0..3).any(|k| {
+        let (u, v) = (t[(k + 1) % 3] - t[k], t[(k + 2) % 3] - t[k]);
+        u.dot(v) >= cos_needle * u.length() * v.length()
+    })
 }
 
 /// The smallest angle of a patch triangle, in space.

@@ -674,6 +674,18 @@ fn lift_region(
         if folds {
             relax::relax_folds(builder, first_triangle, spec, &greens);
         }
+        // Most roofs have neither a fold nor a needle: one look with cosines spares them the
+        // steps' own scans, each of which would find nothing to do.
+        if !folds && !may_fold_or_have_needles(builder, first_triangle) {
+            measure_roof(
+                builder,
+                (region, &corners, &lifted, &sharing),
+                first_triangle,
+                spec,
+                id,
+            );
+            return Ok(());
+        }
         let roof = flip::Roof {
             region,
             corners: &mut corners,
@@ -717,6 +729,21 @@ fn lift_region(
         id,
     );
     Ok(())
+}
+
+/// Whether the patch's triangles from `first` on (a region's roof and junction triangles) may
+/// hold what the flips, the removal of green points and the distance heights act on: a needle
+/// or two triangles sharing an edge at a fold ([`flip::may_be_needle`], [`flip::may_fold`]:
+/// cosine tests with a margin, so that nothing the steps' own angle tests find is missed).
+/// Where this says no, every one of those steps would leave the roof as it is.
+fn may_fold_or_have_needles(builder: &PatchBuilder, first: usize) -> bool {
+    let triangles = &builder.patch.triangles[first..];
+    let at = |t: u32| flip::corners_in_space(builder, triangles[t as usize]);
+    (0..triangles.len() as u32).any(|t| flip::may_be_needle(&at(t)))
+        || relax::sorted_edges(triangles)
+            .windows(2)
+            .filter(|w| w[0].0 == w[1].0)
+            .any(|w| flip::may_fold(&at(w[0].1), &at(w[1].1)))
 }
 
 /// A region's roof being reshaped: its triangles by region vertex and by patch vertex, and the

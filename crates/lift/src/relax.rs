@@ -134,7 +134,7 @@ pub(crate) fn relax_folds(
 
 /// The edges of `triangles`, sorted, each with its triangle: an edge two triangles share is two
 /// consecutive entries.
-fn sorted_edges(triangles: &[[u32; 3]]) -> Vec<((u32, u32), u32)> {
+pub(crate) fn sorted_edges(triangles: &[[u32; 3]]) -> Vec<((u32, u32), u32)> {
     let mut edges: Vec<((u32, u32), u32)> = Vec::with_capacity(3 * triangles.len());
     for (t, tri) in triangles.iter().enumerate() {
         for k in 0..3 {

@@ -17,8 +17,9 @@
 //!
 //! This is the facade: it re-exports each stage crate as a module and wires them together.
 //! **Owns:** the order of the stages, the fixpoint that makes neighbouring layers split shared
-//! contour edges alike, caps, the parallelism over objects and layers (rayon), and the quality
-//! report. **Owns no geometry of its own:** every geometric decision is made in a stage crate.
+//! contour edges alike, caps, the rebuilds that let go of held vertices whose hold broke a
+//! layer (`holds`) or move to a coarser grid, the parallelism over objects and layers (rayon),
+//! and the quality report. **Owns no geometry of its own:** every geometric decision is made in a stage crate.
 #![cfg_attr(not(test), warn(clippy::unwrap_used))]
 
 mod frame;
