@@ -792,10 +792,9 @@ fn heights_by_distance_where_they_fold_less(
     bottom: &[u32],
 ) -> bool {
     let fold = relax::FOLD_DEGREES.to_radians();
-    let before = relax::smallest_dihedral(builder, first);
-    if before >= fold {
+    let Some(before) = relax::smallest_fold(builder, first).filter(|&b| b < fold) else {
         return false;
-    }
+    };
     let distance = heights::green_heights(region, GreenHeight::Distance, &|_| None);
     let greens: Vec<usize> = (0..region.vertices.len())
         .filter(|&i| region.vertices[i].colour == VertexColour::Green)
@@ -812,7 +811,7 @@ fn heights_by_distance_where_they_fold_less(
     }
     let patch_greens: Vec<u32> = greens.iter().map(|&i| bottom[i]).collect();
     relax::relax_folds(builder, first, spec, &patch_greens);
-    if relax::smallest_dihedral(builder, first) <= before {
+    if relax::smallest_fold(builder, first).is_some_and(|after| after <= before) {
         for (&i, &p) in greens.iter().zip(&kept) {
             builder.patch.vertices[bottom[i] as usize].position = p;
         }

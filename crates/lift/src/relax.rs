@@ -58,6 +58,10 @@ pub(crate) fn relax_folds(
     for w in edges.windows(2) {
         if w[0].0 == w[1].0
             && let Some(pair) = pair_of(w[0].0)
+            && crate::flip::may_fold(
+                &triangles[pair[0]].map(placed),
+                &triangles[pair[1]].map(placed),
+            )
             && angle(&placed, pair) < fold
         {
             at_folds.extend(
@@ -148,15 +152,31 @@ pub(crate) fn sorted_edges(triangles: &[[u32; 3]]) -> Vec<((u32, u32), u32)> {
 
 /// The smallest dihedral angle between two of the patch's triangles from `first` on (a
 /// region's roof and junction triangles) that share an edge, radians (π when none do).
+#[cfg(test)]
 pub(crate) fn smallest_dihedral(builder: &PatchBuilder, first: usize) -> f64 {
+    let triangles = &builder.patch.triangles[first..];
+    let at = |t: u32| triangles[t as usize].map(|v| builder.patch.vertices[v as usize].position);
+    sorted_edges(triangles)
+        .windows(2)
+        .filter(|w| w[0].0 == w[1].0)
+        .map(|w| crate::zip::dihedral(&at(w[0].1), &at(w[1].1)))
+        .fold(PI, f64::min)
+}
+
+/// The smallest dihedral angle between two of the patch's triangles from `first` on (a
+/// region's roof and junction triangles) that share an edge, radians, over the pairs that may
+/// fold ([`crate::flip::may_fold`]: below [`FOLD_DEGREES`] plus a margin); `None` when no pair
+/// may. The angle is only computed where it can be below the limit.
+pub(crate) fn smallest_fold(builder: &PatchBuilder, first: usize) -> Option<f64> {
     let triangles = &builder.patch.triangles[first..];
     let edges = sorted_edges(triangles);
     let at = |t: u32| triangles[t as usize].map(|v| builder.patch.vertices[v as usize].position);
     edges
         .windows(2)
         .filter(|w| w[0].0 == w[1].0)
+        .filter(|w| crate::flip::may_fold(&at(w[0].1), &at(w[1].1)))
         .map(|w| crate::zip::dihedral(&at(w[0].1), &at(w[1].1)))
-        .fold(PI, f64::min)
+        .reduce(f64::min)
 }
 
 #[cfg(test)]

@@ -25,7 +25,7 @@
 use strata_core::{VertexColour, orient2d};
 
 use crate::PatchBuilder;
-use crate::flip::{NONE, Roof, corners_in_space, neighbour_table, smallest_angle};
+use crate::flip::{NONE, Roof, corners_in_space, may_fold, neighbour_table, smallest_angle};
 use crate::relax::FOLD_DEGREES;
 use crate::zip;
 
@@ -50,6 +50,11 @@ pub(crate) fn remove_fold_greens(builder: &mut PatchBuilder, roof: Roof<'_>) -> 
     let dihedral = |builder: &PatchBuilder, a: [u32; 3], b: [u32; 3]| {
         zip::dihedral(&corners_in_space(builder, a), &corners_in_space(builder, b))
     };
+    // The cosine test first (see `flip::may_fold`), the angle only where it may fold.
+    let folds_at = |builder: &PatchBuilder, a: [u32; 3], b: [u32; 3]| {
+        let (p, q) = (corners_in_space(builder, a), corners_in_space(builder, b));
+        may_fold(&p, &q) && zip::dihedral(&p, &q) < fold
+    };
     let colour = |v: u32| region.vertices[v as usize].colour;
     let old_len = corners.len();
     // The region's vertical triangles at junctions (after its roof in the patch), the way the
@@ -67,15 +72,14 @@ pub(crate) fn remove_fold_greens(builder: &mut PatchBuilder, roof: Roof<'_>) -> 
     };
     let mut candidates: Vec<u32> = sharing
         .iter()
-        .filter(|&&(t1, t2)| dihedral(builder, lifted[t1 as usize], lifted[t2 as usize]) < fold)
+        .filter(|&&(t1, t2)| folds_at(builder, lifted[t1 as usize], lifted[t2 as usize]))
         .flat_map(|&(t1, t2)| corners[t1 as usize].into_iter().chain(corners[t2 as usize]))
         .filter(|&v| colour(v) == VertexColour::Green)
         .collect();
     if !beside.is_empty() {
         for (t, &tri) in lifted.iter().enumerate() {
             let folds = (0..3).any(|i| {
-                vertical_across(tri[i], tri[(i + 1) % 3])
-                    .is_some_and(|v| dihedral(builder, tri, v) < fold)
+                vertical_across(tri[i], tri[(i + 1) % 3]).is_some_and(|v| folds_at(builder, tri, v))
             });
             if folds {
                 candidates.extend(
