@@ -234,8 +234,17 @@ fn a_hold_that_makes_the_surface_meet_itself_is_let_go_of() {
     // aligned layer made four pairs of its triangles meet (its mesh vertex keeps its own
     // position). The exact check of the lifted layer finds it and the object is built again
     // with that hold let go of.
+    // Progress counts each layer once although the object is built twice.
     let (stack, _) = strata_tests::generate::stack(4, 1, 1);
-    let result = reconstruct(&stack, &with_diagnostics()).expect("reconstructs");
+    let ticks = std::sync::Mutex::new(Vec::new());
+    let result = strata::reconstruct_with_progress(&stack, &with_diagnostics(), &|p| {
+        ticks.lock().expect("not poisoned").push(p)
+    })
+    .expect("reconstructs");
+    let ticks = ticks.into_inner().expect("not poisoned");
+    let total = ticks.first().map_or(0, |p| p.total);
+    assert_eq!(ticks.len(), total, "ticks");
+    assert!(ticks.iter().all(|p| p.done <= p.total), "{ticks:?}");
     let object = &result.objects[0];
     let holds = &object.report.holds;
     assert!(holds.released > 0 && holds.rebuilds > 0, "{holds:?}");

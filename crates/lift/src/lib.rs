@@ -653,38 +653,28 @@ fn lift_region(
     }
     let mut corners: Vec<[u32; 3]> = region.triangles.iter().map(|t| t.vertices).collect();
     let mut sharing = triangles_sharing_lifted_edges(region.vertices.len(), &corners, &lifted);
-    // Theorem 3's bound assumes every green point half-way up: `Mid` keeps them there. The
-    // relaxation's own search is only paid for where the roof folds.
-    // A dihedral angle below the limit is an angle between the normals above π minus it.
-    let cos_fold = relax::FOLD_DEGREES.to_radians().cos();
-    let folds = sharing.iter().any(|&(t1, t2)| {
-        let normal = |t: u32| {
-            let tri = builder.patch.triangles[first_triangle + t as usize];
-            let [a, b, c] = tri.map(|v| builder.patch.vertices[v as usize].position);
-            (b - a).cross(c - a)
-        };
-        let (n1, n2) = (normal(t1), normal(t2));
-        n1.dot(n2) < -cos_fold * n1.length() * n2.length()
-    });
-    if options.green_height != GreenHeight::Mid {
+    // Theorem 3's bound assumes every green point half-way up: `Mid` keeps them there. Most
+    // roofs have neither a fold nor a needle: one look with cosines spares them the steps' own
+    // scans, each of which would find nothing to do; the relaxation's search is only paid for
+    // where a roof edge may fold.
+    let at = |t: u32| {
+        flip::corners_in_space(
+            builder,
+            builder.patch.triangles[first_triangle + t as usize],
+        )
+    };
+    let folds = sharing
+        .iter()
+        .any(|&(t1, t2)| flip::may_fold(&at(t1), &at(t2)));
+    if options.green_height != GreenHeight::Mid
+        && (folds || may_fold_or_have_needles(builder, first_triangle))
+    {
         let greens: Vec<u32> = (0..region.vertices.len())
             .filter(|&i| region.vertices[i].colour == VertexColour::Green)
             .map(|i| bottom[i])
             .collect();
         if folds {
             relax::relax_folds(builder, first_triangle, spec, &greens);
-        }
-        // Most roofs have neither a fold nor a needle: one look with cosines spares them the
-        // steps' own scans, each of which would find nothing to do.
-        if !folds && !may_fold_or_have_needles(builder, first_triangle) {
-            measure_roof(
-                builder,
-                (region, &corners, &lifted, &sharing),
-                first_triangle,
-                spec,
-                id,
-            );
-            return Ok(());
         }
         let roof = flip::Roof {
             region,

@@ -64,7 +64,8 @@ const MAX_HOLD_ROUNDS: u32 = 4;
 /// Where holding an upper vertex of an aligned layer on a lower one broke the lifted surface
 /// (see `holds`), the object is built again with those holds let go of, until no hold breaks
 /// it; a layer that still has a broken hold after [`MAX_HOLD_ROUNDS`] rounds holds nothing.
-/// Progress is ticked by the first build only, so that it counts each layer once.
+/// Progress counts each layer once over all the builds: a build again ticks only what the
+/// ones before left of the object's share.
 pub(crate) fn reconstruct_object(
     object: &ContourObject,
     options: &Options,
@@ -74,16 +75,21 @@ pub(crate) fn reconstruct_object(
     let mut coarser = 0;
     let mut holds: Vec<Holds> = Vec::new();
     let mut rebuilds = 0;
-    let mut first = true;
+    // Ticks are passed on up to the object's share of the progress (a tick per layer and two
+    // for the caps, as the caller counts), over all builds together.
+    let share = object.slices.len().saturating_sub(1) + 2;
+    let ticked = std::sync::atomic::AtomicUsize::new(0);
+    let counted_tick = || {
+        if ticked.fetch_add(1, std::sync::atomic::Ordering::Relaxed) < share {
+            tick();
+        }
+    };
     loop {
-        let silent = || {};
-        let attempt_tick: &(dyn Fn() + Sync) = if first { tick } else { &silent };
-        first = false;
         let attempt = ObjectAttempt {
             coarser,
             holds: &holds,
         };
-        match reconstruct_object_on_grid(object, options, &attempt, fallback_spacing, attempt_tick)
+        match reconstruct_object_on_grid(object, options, &attempt, fallback_spacing, &counted_tick)
         {
             Err((_, StageError::Overlay(strata_overlay::OverlayError::SnapConflict { .. })))
                 if coarser < COARSER_GRIDS =>
