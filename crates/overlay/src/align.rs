@@ -780,9 +780,9 @@ const SNAP_STEPS: f64 = 2.0;
 
 /// The most [`snap_onto`] holds a point where upper contours touch (or one touches itself),
 /// as a fraction of the shortest edge there. Where both slices' contours touch at the ends of
-/// one rung, the mesh gives that rung a midpoint of its own (`strata_lift::separate_sheets`),
-/// on the rung in space, not where the layer's shear puts it; holding there only within
-/// rounding keeps the two together as every other point of the layer is.
+/// one rung, the assembled mesh gives that rung a midpoint of its own (to separate the sheets
+/// that touch there), on the rung in space, not where the layer's shear puts it; holding there
+/// only within rounding keeps the two together as every other point of the layer is.
 const TOUCHING_SNAP_FRACTION: f64 = 1e-3;
 
 /// Moves every vertex of `upper` (already in the aligned frame) that lies within `reach` of a

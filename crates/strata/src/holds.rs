@@ -5,7 +5,7 @@
 //! triangulated with the vertex there, and lift gives its mesh vertex its own position, so the
 //! layer's triangles around it stand up to the hold's length away from where the shear would
 //! put them. Holding within half an edge takes the needles out from between nearly coinciding
-//! contours, but such a move can turn a triangle over or make two meet. [`broken_holds`] finds
+//! contours, but such a move can turn a triangle over or make two meet. [`judge_holds`] finds
 //! those holds exactly ([`strata_dihedral::check_moves`] on the layer, from the sheared
 //! positions to the mesh's), and the object is built again with them let go
 //! ([`strata_overlay::Holds`], see `object::reconstruct_object`).
