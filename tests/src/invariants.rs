@@ -350,17 +350,19 @@ pub fn check_object_with(
         let copies = Copies::new(mesh);
         for k in 0..diag.slices.len().saturating_sub(1) {
             let parts = &diag.layers[k];
-            let hulls: Vec<(Vec<DVec2>, DVec2)> =
-                parts.iter().map(|p| (part_hull(p), p.shift)).collect();
+            let hulls: Vec<PartHull> = parts.iter().map(|p| (part_hull(p), p.shift)).collect();
+            let helds: Vec<HashMap<u32, DVec2>> = parts
+                .iter()
+                .map(|part| copies.held(part, &diag.slices[k + 1], &diag.splits[k + 1]))
+                .collect();
             for (index, part) in parts.iter().enumerate() {
                 let [lower, upper, upper_unheld] =
                     part_slices(part, [&diag.slices[k], &diag.slices[k + 1]]);
-                let held = copies.held(part, &diag.slices[k + 1], &diag.splits[k + 1]);
                 shadow_tiling(
                     mesh,
                     [&lower, &upper, &upper_unheld],
-                    (part, &held),
-                    (&hulls, index),
+                    part,
+                    (&hulls, &helds, index),
                     (k, diag.grid.step),
                     &mut v,
                 );
@@ -857,18 +859,22 @@ impl Copies {
     }
 }
 
+/// A part's convex hull in its aligned frame and its shift.
+type PartHull = (Vec<DVec2>, DVec2);
+
 /// The shadows of the roof triangles of one part of a layer tile `lower \ upper` (facing up)
 /// and `upper \ lower` (facing down), by area against geo's boolean operations, in the part's
 /// aligned frame: every triangle is moved back by the shift times its corners' relative heights.
-/// When a layer has several parts, a triangle belongs to the one whose hull holds its centroid
-/// moved back by that part's shift (`hulls[i]` is part i's hull and shift, `this` the index of
-/// `layer`; the pipeline keeps parts from meeting). `upper_unheld` is `upper` without the
+/// When a layer has several parts, a triangle belongs to the part that holds one of its corners
+/// (`helds[i]`: part i's held mesh vertices and where it holds them), or else to the one whose
+/// hull holds its centroid moved back by that part's shift (`hulls[i]` is part i's hull and
+/// shift, `this` the index of `layer`; the pipeline keeps parts from meeting). `upper_unheld` is `upper` without the
 /// holds, where the caps and the upper layer's roofs were made.
 fn shadow_tiling(
     mesh: &TriMesh,
     [lower, upper, upper_unheld]: [&NormalisedSlice; 3],
-    (layer, held): (&LayerOverlay, &HashMap<u32, DVec2>),
-    (hulls, this): (&[(Vec<DVec2>, DVec2)], usize),
+    layer: &LayerOverlay,
+    (hulls, helds, this): (&[PartHull], &[HashMap<u32, DVec2>], usize),
     (k, grid_step): (usize, f64),
     v: &mut Report,
 ) {
@@ -877,6 +883,7 @@ fn shadow_tiling(
     // this says whether it lies flat in a slice plane facing the wrong way for this layer.
     let (mut skipped_lower, mut skipped_upper) = (0.0, 0.0);
     let dz = upper.z - lower.z;
+    let held = &helds[this];
     let sheared = |i: u32| {
         let p = mesh.positions[i as usize];
         p.truncate() - ((p.z - lower.z) / dz) * layer.shift
@@ -897,7 +904,18 @@ fn shadow_tiling(
         if !(within(a.z) && within(b.z) && within(c.z)) {
             continue;
         }
-        if hulls.len() > 1 {
+        // A triangle with a corner a part holds is that part's: held corners stand up to half
+        // an edge off the shear, which can put its centroid by another part's hull.
+        let held_by = (0..helds.len()).find(|&i| {
+            [(ia, a), (ib, b), (ic, c)]
+                .iter()
+                .any(|&(v, p)| p.z == upper.z && helds[i].contains_key(&v))
+        });
+        if let Some(owner) = held_by.filter(|_| hulls.len() > 1) {
+            if owner != this {
+                continue;
+            }
+        } else if hulls.len() > 1 {
             let centroid = (a + b + c) / 3.0;
             let h = (centroid.z - lower.z) / dz;
             // The part whose hull holds the centroid moved back, or else the nearest: a thin

@@ -98,6 +98,18 @@ pub(crate) fn reconstruct_object(
                 coarser += 1;
                 holds.clear();
             }
+            // An aligned layer whose overlay fails with its holds is overlaid without them
+            // (the failure is then the overlay's own, and reported as such if it stays).
+            Err((Place::Layer(k), StageError::Overlay(error)))
+                if !matches!(error, strata_overlay::OverlayError::SnapConflict { .. })
+                    && attempt_held(&holds, k) =>
+            {
+                rebuilds += 1;
+                if holds.len() <= k {
+                    holds.resize(k + 1, Holds::All);
+                }
+                holds[k] = Holds::Nothing;
+            }
             Ok(Built::Object(mut built)) => {
                 let report = &mut built.report;
                 report.coarser_grids = coarser;
@@ -132,6 +144,11 @@ pub(crate) fn reconstruct_object(
             Err(failed) => return Err(failed),
         }
     }
+}
+
+/// Whether layer `k` may hold upper vertices under `holds`.
+fn attempt_held(holds: &[Holds], k: usize) -> bool {
+    holds.get(k) != Some(&Holds::Nothing)
 }
 
 /// How one build of an object is to be made: on its grid made `coarser` times twice as coarse,
