@@ -63,7 +63,8 @@ const MAX_HOLD_ROUNDS: u32 = 4;
 ///
 /// Where holding an upper vertex of an aligned layer on a lower one broke the lifted surface
 /// (see `holds`), the object is built again with those holds let go of, until no hold breaks
-/// it; a layer that still has a broken hold after [`MAX_HOLD_ROUNDS`] rounds holds nothing.
+/// it; a layer that still has a broken hold after [`MAX_HOLD_ROUNDS`] rounds, or whose overlay
+/// fails with holds, holds nothing.
 /// Progress counts each layer once over all the builds: a build again ticks only what the
 /// ones before left of the object's share.
 pub(crate) fn reconstruct_object(

@@ -192,8 +192,8 @@ pub struct HoldsReport {
     /// Upper vertices let go of (left where the shift puts them) because their hold broke the
     /// surface.
     pub released: usize,
-    /// Layers where every hold was let go of, because rounds of letting go of the broken ones
-    /// kept finding more (four rounds).
+    /// Layers where every hold was let go of: rounds of letting go of the broken ones kept
+    /// finding more (four rounds), or the layer's overlay failed with holds.
     pub layers_unheld: usize,
     /// How many times the object was built again with holds let go of; 0 almost always.
     pub rebuilds: u32,
